@@ -12,9 +12,6 @@
     hop_s: 0.5                    # data time between two verdicts
     status_name: ''               # '' -> '<namespace>/bearing'
     publish_spectrum: true
-    # thresholds of bearing_twin.analysis.detector.DetectorSettings (each field is a parameter)
+    # bearing_twin.analysis.detector.DetectorSettings (each field is a parameter detector.<field>)
     detector:
-      line_db: 10.0
-      fault_score: 12.0
-      healthy_score: 4.0
-      dominance: 2.0
+      pfa: 0.001                  # probability that a window without a fault is flagged

@@ -28,7 +28,7 @@ def test_band_sum_bands_stay_within_the_limits_and_pass_the_modulation():
         bands = band_sum_bands(fs, 650.0, s)
         assert bands[0][0] == s.band_sum_lowest_hz
         assert all(hi <= s.kurtogram_top_fraction * fs / 2 and hi - lo >= 650.0 for lo, hi in bands)
-        assert all(b[0] > a[0] for a, b in zip(bands, bands[1:]))
+        assert all(b[0] == a[1] for a, b in zip(bands, bands[1:]))
     assert len(band_sum_bands(12000.0, 650.0, s)) < len(band_sum_bands(48000.0, 650.0, s))
     assert band_sum_bands(2000.0, 650.0, s) == []   # no room above 1 kHz: the candidate is skipped
 
@@ -52,13 +52,15 @@ def test_outer_race_found_only_on_the_slip_side(ratio, located):
         assert d.indicators['outer_race']['found_hz'] == pytest.approx(sig.fault_hz, rel=0.003)
 
 
-def test_band_sum_is_reported_and_consistent_with_the_scores():
+def test_band_sum_combines_disjoint_bands_by_fishers_method():
+    from bearing_twin.analysis.significance import log_fisher
     fs = 48000.0
     sig = impulse_train_signal(fs, 1.0, G, 29.95, 'inner_race', amplitude=8.0, resonance_hz=3500.0, seed=1)
     d = diagnose(sig.signal, fs, 29.95, G)
     bs = d.details['band_sum']
-    assert len(bs['bands_hz']) == len(bs['scores']) >= 10
-    summed = {t: sum(sc[t] for sc in bs['scores']) for t in ('outer_race', 'inner_race', 'rolling_element')}
-    cand = [c for c in d.details['candidates'] if c['method'] == 'cepstrum_prewhitened_band_sum'][0]
-    assert cand['scores'] == pytest.approx({k: round(v, 2) for k, v in summed.items()}, abs=0.02)
+    assert len(bs['bands_hz']) == len(bs['decades']) >= 5
+    assert all(b[0] == a[1] for a, b in zip(bs['bands_hz'], bs['bands_hz'][1:]))   # disjoint, adjacent
+    for t in ('outer_race', 'inner_race', 'rolling_element'):
+        per_band = [-v * np.log(10.0) for v in (b[t] for b in bs['decades'])]
+        assert -log_fisher(per_band) / np.log(10.0) == pytest.approx(bs['combined_decades'][t], abs=0.1)
     assert d.verdict == 'inner_race'

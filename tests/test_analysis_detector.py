@@ -5,7 +5,10 @@ import numpy as np
 import pytest
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose, minimum_duration_s
+from bearing_twin.analysis.envelope import squared_envelope_spectrum
 from bearing_twin.analysis.evaluation import evaluate
+from bearing_twin.analysis.indicators import family_evidence
+from bearing_twin.analysis.prewhitening import cepstrum_prewhiten
 from bearing_twin.analysis.synthetic import impulse_train_signal
 from bearing_twin.analysis.velocity import iso_zone, velocity_rms_mm_s
 from bearing_twin.errors import UserError
@@ -31,30 +34,35 @@ def test_each_fault_is_located_with_gear_tone_and_noise(fault, geom, shaft):
 
 
 @pytest.mark.parametrize('seed', [1, 2, 3])
-def test_a_ball_fault_is_found_by_its_cage_modulation_when_its_2bsf_lines_are_lost(seed):
+def test_cage_lines_alone_do_not_decide_a_rolling_element(seed):
     """Impacts so irregular (interval jitter 45 % of a period) that no 2 x BSF line stands out, but
-    modulated at the cage frequency as the ball crosses the load zone: FTF and its harmonics decide.
-    The same jitter on race faults leaves no cage line (every ball meets an outer-race spall alike)."""
+    modulated at the cage frequency as the ball crosses the load zone: FTF and its harmonics stand
+    far over the floor, but healthy bearings show cage modulation too, so they are reported as
+    support and the verdict is not rolling_element. The same jitter on race faults leaves no cage line
+    (every ball meets an outer-race spall alike)."""
+    def full_band_cage(x):
+        f, a = squared_envelope_spectrum(cepstrum_prewhiten(x, FS), FS, None, 750.0)
+        return family_evidence(f, a, G, 25.0, DetectorSettings(), 750.0)['rolling_element']
+
     s = impulse_train_signal(FS, 2.0, G, 25.0, 'rolling_element', amplitude=8.0, slip_fraction=0.45, seed=seed)
+    ev = full_band_cage(s.signal)
+    assert ev.cage[0].db > 15.0 and ev.cage[0].found_hz == pytest.approx(25.0 * 0.39828, rel=0.02)
     d = diagnose(s.signal, FS, 25.0, G)
-    ev = d.indicators['rolling_element']
-    assert ev['harmonics_db_over_floor'][0] < DetectorSettings().line_db
-    assert ev['cage_db_over_floor'][0] > 20.0
-    assert ev['cage_found_hz'][0] == pytest.approx(25.0 * 0.39828, rel=0.02)
-    assert d.verdict == 'rolling_element'
+    assert not d.indicators['rolling_element']['significant']
+    assert d.verdict != 'rolling_element'
     for fault in ('outer_race', 'inner_race'):
         s = impulse_train_signal(FS, 2.0, G, 25.0, fault, amplitude=8.0, slip_fraction=0.45, seed=seed)
-        d = diagnose(s.signal, FS, 25.0, G)
-        assert d.indicators['rolling_element']['cage_db_over_floor'][0] < DetectorSettings().line_db
-        assert d.verdict != 'rolling_element'
+        assert full_band_cage(s.signal).cage[0].db < 10.0
+        assert diagnose(s.signal, FS, 25.0, G).verdict != 'rolling_element'
 
 
 def test_inner_race_sidebands_at_shaft_frequency_are_reported():
     s = impulse_train_signal(FS, 2.0, G, 25.0, 'inner_race', amplitude=8.0, seed=5)
     d = diagnose(s.signal, FS, 25.0, G)
     sb = d.indicators['inner_race']['sidebands']
-    assert any(x['found'] for x in sb)
-    assert sb[0]['spacing_hz'] == pytest.approx(25.0)
+    assert max(x['decades'] for x in sb) > d.details['threshold_decades']
+    assert d.indicators['inner_race']['support_decades'] > d.details['threshold_decades']
+    assert sb[0]['harmonic'] == 1
 
 
 def test_healthy_noise_and_tones_are_healthy():
@@ -71,11 +79,19 @@ def test_a_discrete_line_at_bpfo_without_impacts_is_not_a_fault():
     assert diagnose(s.signal, FS, 25.0, G).verdict == 'healthy'
 
 
-def test_two_equal_faults_are_unclear_not_a_guess():
+def test_two_equal_faults_are_both_reported_and_the_confidence_falls():
+    """Spalls on both races: both families are significant and the evidence names both; the verdict
+    names the stronger (or is unclear) with less confidence than either fault alone gets."""
     a = impulse_train_signal(FS, 2.0, G, 25.0, 'outer_race', amplitude=6.0, seed=6)
     b = impulse_train_signal(FS, 2.0, G, 25.0, 'inner_race', amplitude=6.0, seed=7, noise_rms=0.0, tones=())
     d = diagnose(a.signal + b.signal, FS, 25.0, G)
-    assert d.verdict == 'unclear'
+    assert d.indicators['outer_race']['significant'] and d.indicators['inner_race']['significant']
+    assert any('also significant' in e for e in d.to_dict()['evidence'])
+    assert d.verdict in ('outer_race', 'inner_race', 'unclear')
+    alone = min(diagnose(a.signal, FS, 25.0, G).confidence,
+                diagnose(b.signal + np.random.default_rng(7).standard_normal(a.signal.size), FS, 25.0, G).confidence)
+    if d.verdict != 'unclear':
+        assert d.confidence < alone
 
 
 def test_weak_fault_in_noise_is_not_confidently_wrong():
@@ -147,8 +163,8 @@ def test_evaluate_takes_any_labelled_records():
 
 
 @pytest.mark.parametrize('kwargs, words', [
-    (dict(line_db=-3.0), 'detector.line_db'),
-    (dict(dominance=0.5), 'detector.dominance'),
+    (dict(pfa=0.0), 'detector.pfa'),
+    (dict(pfa=0.9), 'detector.pfa'),
     (dict(n_harmonics=0), 'detector.n_harmonics'),
     (dict(machine_group='group9'), 'detector.machine_group'),
     (dict(velocity_band_hz=(1000.0, 10.0)), 'detector.velocity_band_hz'),

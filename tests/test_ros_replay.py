@@ -80,14 +80,14 @@ def test_analysis_parameters_change_at_run_time_or_are_refused_with_reason(tmp_p
     w = RosWorld(tmp_path)
     try:
         nodes = w.start(analysis_spec(), name='analysis')
-        results = w.set_parameters('/analysis_node', **{'detector.line_db': 12.0, 'hop_s': 0.25})
+        results = w.set_parameters('/analysis_node', **{'detector.pfa': 1e-4, 'hop_s': 0.25})
         assert all(r.successful for r in results), results
-        for values, reason in (({'hop_s': 0.0}, 'hop_s=0.0'), ({'window_s': 100.0}, 'window_s=100.0'),
+        for values, reason in (({'hop_s': 0.0}, 'hop_s=0.0'), ({'detector.pfa': 2.0}, 'detector.pfa'), ({'window_s': 100.0}, 'window_s=100.0'),
                                ({'bearing': '6205'}, 'read-only')):
             (res,) = w.set_parameters('/analysis_node', **values)
             assert not res.successful and reason in res.reason, (values, res.reason)
-        assert w.get_parameters('/analysis_node', 'detector.line_db', 'hop_s', 'bearing') == [
-            12.0, 0.25, '6203_paper']
+        assert w.get_parameters('/analysis_node', 'detector.pfa', 'hop_s', 'bearing') == [
+            1e-4, 0.25, '6203_paper']
         assert w.stop(nodes) == [0]
     finally:
         w.close()

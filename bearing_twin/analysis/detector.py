@@ -7,53 +7,52 @@ Pipeline (one fixed set of settings for every input):
 2. two whitened versions of the signal: cepstrum pre-whitening over the whole band (Randall &
    Antoni 2011), and the linear-prediction residual filtered to the band of largest spectral
    kurtosis (fast kurtogram, Antoni 2007);
-3. the squared-envelope spectrum (SES) of each, and the evidence of every fault family in it
-   (indicators.family_evidence);
-4. the spectrum with the strongest evidence decides: a fault only where one family's fundamental
-   and harmonics stand clearly above the floor and above every other family; 'healthy' where no family
-   has evidence; 'unclear' in between or where two families compete.
+3. three squared-envelope spectra (SES): the whole band, the kurtogram band, and disjoint fixed bands
+   combined (a fault rings every resonance its impacts reach);
+4. each fault family's own lines tested against a spectrum without cyclostationarity there
+   (significance.py), corrected for the lines, windows, bands, spectra and families looked at, so that
+   a record with no fault is flagged with probability at most `pfa`;
+5. healthy where no family is significant; otherwise the strongest significant family, with a
+   confidence that estimates the probability that the verdict is right (confidence.py); 'unclear'
+   where two families are significant and neither is likely right.
 """
-from dataclasses import dataclass, asdict, field
+from dataclasses import dataclass, field
 import math
 
 import numpy as np
 
 from bearing_twin.model.bearing_geometry import fault_frequencies
+from bearing_twin.analysis.confidence import fault_confidence, healthy_confidence
 from bearing_twin.analysis.envelope import band_squared_envelope_spectra, squared_envelope_spectrum
 from bearing_twin.analysis.indicators import FAULT_TYPES, family_evidence
 from bearing_twin.analysis.kurtogram import fast_kurtogram
 from bearing_twin.analysis.order_tracking import angular_resample
 from bearing_twin.analysis.prewhitening import cepstrum_prewhiten, lpc_residual
 from bearing_twin.analysis.shaft_speed import refine_shaft_speed
+from bearing_twin.analysis.significance import log_bonferroni, log_fisher, strength
 from bearing_twin.analysis.velocity import iso_zone, load_zone_table, velocity_rms_mm_s
 from bearing_twin.errors import UserError
 from bearing_twin.model.validation import check_int, check_number
 
 VERDICTS = ('healthy', 'outer_race', 'inner_race', 'rolling_element', 'unclear')
+SPECTRA = ('cepstrum_prewhitened_full_band', 'lpc_residual_kurtogram_band', 'cepstrum_prewhitened_band_sum')
 
 
 @dataclass(frozen=True)
 class DetectorSettings:
+    """What the analysis looks at. Each value is derived or stated with its reason (docs/analysis.md)."""
+    pfa: float = 1e-3                     # probability that a record without a fault is flagged
     n_harmonics: int = 4                  # harmonics of each fault frequency examined
     slip_fraction: float = 0.02           # the fundamental may sit this far from kinematic on the
                                           # side slip moves it (indicators.slip_window; 1-2 %)
     speed_tolerance_fraction: float = 0.01    # ... and this far on the other side (speed error left
-                                          # after shaft_speed, contact angle: CWRU's BPFO sits +0.3 %;
-                                          # wider, the 2xBSF window catches BPFO + 3 FTF at +1.4 %)
+                                          # after shaft_speed, contact angle under load)
     harmonic_tolerance_fraction: float = 0.004   # search half-width around k x found fundamental
     ambiguity_fraction: float = 0.01      # harmonics this close to another family's line do not count
     floor_half_width_orders: float = 0.5  # local floor: median over +- this many shaft orders
-    line_db: float = 10.0                 # a line counts from this height over the floor
-    sideband_db: float = 8.0              # a sideband counts from this height
-    fault_score: float = 12.0             # score at which a family is a fault
-    confidence_scale: float = 30.0        # score giving confidence 1 - 1/e before the margin factor
-    healthy_score: float = 4.0            # below this for every family: healthy
-    dominance: float = 2.0                # winner's score / runner-up's score needed for a verdict
     band_sum_lowest_hz: float = 1000.0    # the band-sum bands start here: below it shaft, electrical
                                           # and gear harmonics, not resonances rung by impacts
-    band_sum_octaves: float = 2.0 / 3.0   # width of each band-sum band (stepped by half of it)
-    band_sum_consistent_fraction: float = 0.5   # a band-sum verdict seen in fewer bands than this
-                                          # fraction has its confidence scaled down in proportion
+    band_sum_octaves: float = 2.0 / 3.0   # width of each disjoint band-sum band
     kurtogram_max_level: int = 6
     kurtogram_top_fraction: float = 0.9   # bands above this fraction of Nyquist are not candidates
     max_envelope_orders: float = 30.0     # SES kept up to this many shaft orders
@@ -80,15 +79,19 @@ class DetectorSettings:
             raise UserError(f'detector.machine_group={self.machine_group!r}: must be one of '
                             f'{", ".join(sorted(groups))}')
 
+    @property
+    def family_pfa(self):
+        """Each family is tested at pfa / 3 (Bonferroni over the three families)."""
+        return self.pfa / len(FAULT_TYPES)
+
 
 # (setting, lowest, highest) allowed: the ranges in which the detector's logic means something
 _SETTING_RANGES = (
+    ('pfa', 1e-12, 0.5),
     ('slip_fraction', 0.0, 0.1), ('speed_tolerance_fraction', 0.0, 0.1),
     ('harmonic_tolerance_fraction', 0.0, 0.05), ('ambiguity_fraction', 0.0, 0.1),
-    ('floor_half_width_orders', 0.05, 5.0), ('line_db', 0.0, 60.0), ('sideband_db', 0.0, 60.0),
-    ('fault_score', 0.0, 1e4), ('confidence_scale', 1e-3, 1e4), ('healthy_score', 0.0, 1e4),
-    ('dominance', 1.0, 100.0), ('band_sum_lowest_hz', 0.0, 1e5), ('band_sum_octaves', 0.05, 4.0),
-    ('band_sum_consistent_fraction', 0.0, 1.0), ('kurtogram_top_fraction', 0.1, 1.0),
+    ('floor_half_width_orders', 0.05, 5.0), ('band_sum_lowest_hz', 0.0, 1e5), ('band_sum_octaves', 0.05, 4.0),
+    ('kurtogram_top_fraction', 0.1, 1.0),
     ('max_envelope_orders', 1.0, 1000.0), ('resolution_bins', 1.0, 100.0),
     ('speed_variation_limit', 0.0, 1.0), ('speed_search_fraction', 0.0, 0.2),
     ('speed_support_fraction', 0.0, 1.0))
@@ -118,6 +121,7 @@ class Diagnosis:
                 'indicators': self.indicators,
                 'velocity_rms_mm_s': round(float(self.velocity_rms_mm_s), 4),
                 'iso_zone': self.iso_zone,
+                'evidence': self.details.get('evidence', []),
                 'details': self.details}
 
 
@@ -148,19 +152,7 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
         raise ValueError('signal must hold at least 16 finite samples')
     details = {'order_tracked': False}
     velocity = velocity_rms_mm_s(x, fs_hz, settings.velocity_band_hz)
-    fs_an = fs_hz
-    if speed_signal is not None:
-        w = np.asarray(speed_signal, dtype=float).ravel()
-        if w.shape != x.shape or not np.all(w > 0):
-            raise ValueError('speed_signal must have one positive value (rad/s) per sample')
-        mean_w = float(np.mean(w))
-        shaft_hz = shaft_hz or mean_w / (2 * np.pi)
-        if (w.max() - w.min()) / mean_w > settings.speed_variation_limit:
-            x, spr, shaft_hz = angular_resample(x, fs_hz, w)
-            fs_an = spr * shaft_hz
-            details['order_tracked'] = True
-    if not shaft_hz or shaft_hz <= 0:
-        raise ValueError('shaft frequency unknown: give shaft_hz or speed_signal')
+    x, fs_an, shaft_hz = _order_track(x, fs_hz, shaft_hz, speed_signal, settings, details)
     need = minimum_duration_s(shaft_hz, geometry, settings)
     if x.size / fs_an < need:
         raise ValueError(f'record of {x.size / fs_an:.3f} s is shorter than the {need:.3f} s needed '
@@ -173,82 +165,104 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
         details['speed'] = est.to_dict()
     ff = fault_frequencies(geometry, shaft_hz)
     max_f = min(settings.max_envelope_orders * shaft_hz, fs_an / 2)
-
-    candidates = []
-    candidates.append(('cepstrum_prewhitened_full_band', (0.0, fs_an / 2), y))
-    r = lpc_residual(x, fs_an)
-    kg = _kurtogram_band(r, fs_an, ff, settings)
-    candidates.append(('lpc_residual_kurtogram_band', kg.band_hz, r))
-    details['kurtogram'] = {'band_hz': list(kg.band_hz), 'kurtosis': round(kg.kurtosis, 3)}
-
-    best = None
-    for name, band, sig in candidates:
-        f, a = squared_envelope_spectrum(sig, fs_an, None if band == (0.0, fs_an / 2) else band, max_f)
-        ev = family_evidence(f, a, geometry, shaft_hz, settings)
-        scores = {t: ev[t].score for t in FAULT_TYPES}
-        top = max(scores.values())
-        details.setdefault('candidates', []).append(
-            {'method': name, 'band_hz': [float(band[0]), float(band[1])],
-             'scores': {k: round(v, 2) for k, v in scores.items()}})
-        if best is None or top > best[0]:
-            best = (top, name, band, f, a, ev, scores, None)
-    summed = _band_sum(y, fs_an, ff, geometry, shaft_hz, max_f, settings)
-    if summed is not None:
-        scores, per_band, bands, spectra, f, evs = summed
-        details['candidates'].append({'method': 'cepstrum_prewhitened_band_sum', 'band_hz': [
-            float(bands[0][0]), float(bands[-1][1])], 'scores': {k: round(v, 2) for k, v in scores.items()}})
-        details['band_sum'] = {'bands_hz': [[round(lo, 1), round(hi, 1)] for lo, hi in bands],
-                               'scores': [{k: round(v, 2) for k, v in sc.items()} for sc in per_band]}
-        if max(scores.values()) > best[0]:
-            # Report the spectrum of the band where the leading family is strongest.
-            lead = max(scores, key=scores.get)
-            i = int(np.argmax([sc[lead] for sc in per_band]))
-            seen = sum(sc[lead] > 0 for sc in per_band) / len(per_band)
-            best = (max(scores.values()), 'cepstrum_prewhitened_band_sum', bands[i], f, spectra[i], evs[i],
-                    scores, seen)
-    _, name, band, f, a, ev, scores, seen = best
-    details['method'] = name
-    verdict, confidence = _decide(scores, settings)
-    if seen is not None and verdict in FAULT_TYPES:
-        # A family seen in a few bands only is weaker evidence than one seen across the spectrum.
-        confidence = round(confidence * min(1.0, seen / settings.band_sum_consistent_fraction), 4)
-        details['band_sum']['fraction_of_bands_with_evidence'] = round(seen, 3)
-    indicators = {t: ev[t].to_dict() for t in FAULT_TYPES}
+    spectra = _spectra(x, y, fs_an, ff, geometry, shaft_hz, max_f, settings, details)
+    verdict, confidence, lead, p_family = _decide(spectra, x.size / fs_an, ff, settings, details)
+    best = min(spectra, key=lambda s: s['lp'][lead])
+    details['method'] = best['method']
+    details['candidates'] = [{'method': s['method'], 'band_hz': [float(b) for b in s['band_hz']],
+                              'scores': {t: round(strength(s['lp'][t]), 2) for t in FAULT_TYPES}}
+                             for s in spectra]
+    scores = {t: round(p_family[t], 3) for t in FAULT_TYPES}
+    indicators = {t: best['evidence'][t].to_dict() for t in FAULT_TYPES}
+    for t in FAULT_TYPES:
+        indicators[t]['family_decades'] = scores[t]
+        indicators[t]['significant'] = bool(p_family[t] >= details['threshold_decades'])
     return Diagnosis(verdict=verdict, confidence=confidence, shaft_hz=float(shaft_hz),
-                     fault_frequencies_hz=ff, band_hz=(float(band[0]), float(band[1])), spectrum=(f, a),
-                     indicators=indicators, velocity_rms_mm_s=velocity,
+                     fault_frequencies_hz=ff, band_hz=tuple(float(b) for b in best['band_hz']),
+                     spectrum=best['spectrum'], indicators=indicators, velocity_rms_mm_s=velocity,
                      iso_zone=iso_zone(velocity, settings.machine_group), scores=scores, details=details)
 
 
+def _order_track(x, fs_hz, shaft_hz, speed_signal, settings, details):
+    if speed_signal is not None:
+        w = np.asarray(speed_signal, dtype=float).ravel()
+        if w.shape != x.shape or not np.all(w > 0):
+            raise ValueError('speed_signal must have one positive value (rad/s) per sample')
+        mean_w = float(np.mean(w))
+        shaft_hz = shaft_hz or mean_w / (2 * np.pi)
+        if (w.max() - w.min()) / mean_w > settings.speed_variation_limit:
+            x, spr, shaft_hz = angular_resample(x, fs_hz, w)
+            details['order_tracked'] = True
+            return x, spr * shaft_hz, shaft_hz
+    if not shaft_hz or shaft_hz <= 0:
+        raise ValueError('shaft frequency unknown: give shaft_hz or speed_signal')
+    return x, fs_hz, shaft_hz
+
+
+def _spectra(x, y, fs, ff, geometry, shaft_hz, max_f, settings, details):
+    """The three spectra, each with its families' evidence and p-values (own lines).
+
+    A band of width B has a squared envelope whose noise spectrum falls linearly from 0 to B (the
+    autocorrelation of a flat band): lines are tested only up to B / 2, where it is level within a
+    factor of 2 across the local floor's window."""
+    out = []
+    f, a = squared_envelope_spectrum(y, fs, None, max_f)
+    ev = family_evidence(f, a, geometry, shaft_hz, settings, max_f)
+    out.append({'method': SPECTRA[0], 'band_hz': (0.0, fs / 2), 'spectrum': (f, a), 'evidence': ev,
+                'lp': {t: ev[t].log_p_own for t in FAULT_TYPES}})
+    r = lpc_residual(x, fs)
+    kg = _kurtogram_band(r, fs, ff, settings)
+    details['kurtogram'] = {'band_hz': list(kg.band_hz), 'kurtosis': round(kg.kurtosis, 3)}
+    f, a = squared_envelope_spectrum(r, fs, kg.band_hz, max_f)
+    ev = family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(kg.band_hz)))
+    out.append({'method': SPECTRA[1], 'band_hz': kg.band_hz, 'spectrum': (f, a), 'evidence': ev,
+                'lp': {t: ev[t].log_p_own for t in FAULT_TYPES}})
+    summed = _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details)
+    if summed is not None:
+        out.append(summed)
+    return out
+
+
+def _testable_hz(band):
+    return 0.5 * (band[1] - band[0])
+
+
 def band_sum_bands(fs_hz, min_width_hz, settings=DetectorSettings()):
-    """Fixed analysis bands of the band sum: band_sum_octaves wide, stepped by half of that, from
-    band_sum_lowest_hz to kurtogram_top_fraction x Nyquist; each at least min_width_hz wide.
+    """Disjoint analysis bands of the band sum: band_sum_octaves wide (at least min_width_hz), one
+    after the other from band_sum_lowest_hz to kurtogram_top_fraction x Nyquist.
     Returns a list of (lo_hz, hi_hz), empty where the sampling rate leaves no room."""
     top = settings.kurtogram_top_fraction * fs_hz / 2
     ratio = 2.0 ** settings.band_sum_octaves
-    step = 2.0 ** (settings.band_sum_octaves / 2)
     bands, lo = [], settings.band_sum_lowest_hz
     while True:
         hi = max(lo * ratio, lo + min_width_hz)
         if hi > top:
             return bands
         bands.append((lo, hi))
-        lo *= step
+        lo = hi
 
 
-def _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings):
-    """Evidence of each family summed over fixed bands of the pre-whitened signal (after the
+def _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details):
+    """Evidence of each family combined over disjoint bands of the pre-whitened signal (after the
     protrugram, Barszcz & Jablonski 2011: a fault rings every resonance its impacts reach, so its
-    family recurs band after band, while a chance line or a discrete leftover does not).
-    Returns (summed scores, per-band scores, bands, spectra, freq, per-band evidence) or None."""
+    family recurs band after band, while a chance line or a discrete leftover does not). Disjoint bands
+    of a Gaussian signal are independent, so their p-values combine by Fisher's method.
+    Returns the spectrum entry of the band where the leading family is strongest, or None."""
     bands = band_sum_bands(fs, _min_band_hz(ff, settings), settings)
     if not bands:
         return None
     f, spectra = band_squared_envelope_spectra(y, fs, bands, max_f)
-    evs = [family_evidence(f, a, geometry, shaft_hz, settings) for a in spectra]
-    per_band = [{t: ev[t].score for t in FAULT_TYPES} for ev in evs]
-    scores = {t: float(sum(sc[t] for sc in per_band)) for t in FAULT_TYPES}
-    return scores, per_band, bands, spectra, f, evs
+    evs = [family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(b)))
+           for a, b in zip(spectra, bands)]
+    lp = {t: log_fisher(ev[t].log_p_own for ev in evs if ev[t].n_own) for t in FAULT_TYPES}
+    details['band_sum'] = {'bands_hz': [[round(lo, 1), round(hi, 1)] for lo, hi in bands],
+                           'decades': [{t: round(strength(ev[t].log_p_own), 2) for t in FAULT_TYPES}
+                                       for ev in evs],
+                           'combined_decades': {t: round(strength(lp[t]), 2) for t in FAULT_TYPES}}
+    lead = min(lp, key=lp.get)
+    i = int(np.argmin([ev[lead].log_p_own for ev in evs]))
+    return {'method': SPECTRA[2], 'band_hz': bands[i], 'spectrum': (f, spectra[i]), 'evidence': evs[i],
+            'lp': lp, 'all_evidence': evs}
 
 
 def _refine_speed(x, y, fs, shaft_hz, settings):
@@ -272,16 +286,52 @@ def _kurtogram_band(r, fs, ff, settings):
                           max_hi_hz=settings.kurtogram_top_fraction * fs / 2)
 
 
-def _decide(scores, settings):
-    ranked = sorted(scores.items(), key=lambda kv: -kv[1])
-    (f1, s1), (_, s2) = ranked[0], ranked[1]
-    if s1 < settings.healthy_score:
-        # No family stands out: the confidence says how far below the threshold the best one is.
-        return 'healthy', round(1.0 - s1 / settings.healthy_score * 0.5, 4)
-    # Confidence grows with the evidence and with its lead over the runner-up: a family that just
-    # clears the threshold is a verdict, but not one to act on alone.
-    strength = 1.0 - math.exp(-s1 / settings.confidence_scale)
-    margin = 1.0 - s2 / s1
-    if s1 >= settings.fault_score and s1 >= settings.dominance * s2:
-        return f1, round(float(np.clip(strength * margin, 0.0, 1.0)), 4)
-    return 'unclear', round(float(np.clip(1.0 - strength * margin, 0.0, 1.0)) * 0.5, 4)
+def _decide(spectra, duration_s, ff, settings, details):
+    """(verdict, confidence, leading family, family evidence in decades corrected for the spectra).
+
+    A family is significant where its own lines' p-value, times the number of spectra looked at, is at
+    most pfa / 3; the significant families are ranked by their own lines (support is reported: it
+    would rank a rolling element, whose cage lines healthy bearings show too, above a stronger race
+    fault)."""
+    n = len(spectra)
+    own = {t: strength(log_bonferroni(min(s['lp'][t] for s in spectra), n)) for t in FAULT_TYPES}
+    ranked_by = {t: strength(log_bonferroni(min(_log_p_all(s, t) for s in spectra), n)) for t in FAULT_TYPES}
+    threshold = strength(math.log(settings.family_pfa))
+    significant = [t for t in FAULT_TYPES if own[t] >= threshold]
+    evidence = []
+    details['evidence'] = evidence
+    details['threshold_decades'] = round(threshold, 3)
+    if not significant:
+        lead = max(own, key=own.get)
+        margin = own[lead] - threshold
+        periods = duration_s * min(ff['bpfo'], 2 * ff['bsf'])
+        conf = healthy_confidence(margin, periods)
+        details['confidence_inputs'] = {'kind': 'healthy', 'margin': round(margin, 4), 'periods': round(periods, 2)}
+        evidence.append(f'no family significant at pfa {settings.pfa:g}: strongest {lead} '
+                        f'{own[lead]:.1f} decades, needs {threshold:.1f}')
+        if conf < 0.9:
+            evidence.append(f'a small fault could be missed: {periods:.0f} impact periods in '
+                            f'{duration_s:.2f} s')
+        return 'healthy', conf, lead, own
+    ranked = sorted(significant, key=lambda t: -own[t])
+    lead = ranked[0]
+    s1 = own[lead] - threshold
+    s2 = own[ranked[1]] - threshold if len(ranked) > 1 else 0.0
+    consistency = sum(strength(s['lp'][lead]) >= threshold for s in spectra) / n
+    conf = fault_confidence(s1, s2, consistency)
+    details['confidence_inputs'] = {'kind': 'fault', 'lead': lead, 'lead_excess': round(s1, 4),
+                                    'runner_excess': round(s2, 4), 'consistency': round(consistency, 4)}
+    evidence.append(f'{lead}: own lines {own[lead]:.1f} decades (p corrected for {n} spectra; '
+                    f'threshold {threshold:.1f}), with support {ranked_by[lead]:.1f}')
+    for t in ranked[1:]:
+        evidence.append(f'{t} also significant: {own[t]:.1f} decades, with support {ranked_by[t]:.1f}')
+    if len(ranked) > 1 and conf < 0.5:
+        evidence.append('two families compete and neither is likely right: unclear')
+        return 'unclear', round(1.0 - conf, 4), lead, own
+    return lead, conf, lead, own
+
+
+def _log_p_all(spectrum, fault):
+    if 'all_evidence' in spectrum:
+        return log_fisher(ev[fault].log_p_all for ev in spectrum['all_evidence'] if ev[fault].n_own)
+    return spectrum['evidence'][fault].log_p_all

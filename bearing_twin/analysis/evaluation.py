@@ -1,8 +1,9 @@
-"""Scoring the detector on labelled records: per-record verdicts, confusion matrix, counts, timing.
+"""Scoring the detector on labelled records: per-record verdicts, confusion matrix, counts, calibration,
+timing.
 
 `evaluate(records)` takes any iterable of (name, signal, fs_hz, shaft_hz, geometry, label) with label
-one of 'healthy', 'outer_race', 'inner_race', 'rolling_element': the CWRU development subset
-(`cwru_records`) today, the twin's simulated bearings later.
+one of 'healthy', 'outer_race', 'inner_race', 'rolling_element': any folder with a catalog.csv
+(`catalog_records`), or the twin's simulated bearings (simulated.py).
 """
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,15 +30,19 @@ class Result:
     scores: dict
     band_hz: tuple
     seconds: float
+    details: dict = field(default_factory=dict)
 
     @property
     def correct(self):
         return self.verdict == self.label
 
     @property
+    def wrong_place(self):
+        return self.label != 'healthy' and self.verdict not in ('unclear', 'healthy', self.label)
+
+    @property
     def confidently_wrong(self):
-        return (self.verdict not in ('unclear', self.label) and self.verdict != 'healthy'
-                and self.confidence >= CONFIDENT)
+        return self.wrong_place and self.confidence >= CONFIDENT
 
 
 @dataclass
@@ -55,10 +60,20 @@ class Evaluation:
         return {'fault_records': len(f), 'correct_location': sum(r.correct for r in f),
                 'unclear': sum(r.verdict == 'unclear' for r in f),
                 'called_healthy': sum(r.verdict == 'healthy' for r in f),
+                'called_healthy_confident': sum(r.verdict == 'healthy' and r.confidence >= CONFIDENT for r in f),
+                'wrong_place': sum(r.wrong_place for r in f),
                 'confidently_wrong': sum(r.confidently_wrong for r in f),
                 'healthy_windows': len(h),
                 'healthy_called_faulty': sum(r.verdict not in ('healthy', 'unclear') for r in h),
+                'healthy_called_faulty_confident': sum(r.verdict not in ('healthy', 'unclear')
+                                                       and r.confidence >= CONFIDENT for r in h),
                 'healthy_unclear': sum(r.verdict == 'unclear' for r in h)}
+
+    def calibration(self, n_bins=10):
+        """Reliability rows and expected calibration error of the verdicts that are not 'unclear'."""
+        from bearing_twin.analysis.confidence_fit import reliability
+        rs = [r for r in self.results if r.verdict != 'unclear']
+        return reliability([r.confidence for r in rs], [r.correct for r in rs], n_bins)
 
     def confusion(self):
         labels = ['healthy', 'outer_race', 'inner_race', 'rolling_element']
@@ -74,37 +89,64 @@ def evaluate(records, settings=DetectorSettings()):
         t0 = time.perf_counter()
         d = diagnose(sig, fs, shaft, geom, settings)
         ev.results.append(Result(name, label, d.verdict, d.confidence, d.scores, d.band_hz,
-                                 time.perf_counter() - t0))
+                                 time.perf_counter() - t0,
+                                 {'confidence_inputs': d.details.get('confidence_inputs')}))
     return ev
 
 
-def cwru_records(directory, window_s=1.0):
-    """(name, signal, fs, shaft_hz, geometry, label) of every catalog.csv record in directory.
+LABELS = ('healthy', 'outer_race', 'inner_race', 'rolling_element')
 
-    The sampling rate comes from the catalog (the .mat files carry none), the speed from the file's
-    RPM variable or the catalog's nominal speed for the load where the file has none (README).
-    The normal record is cut into window_s windows, each one record.
+
+def _label(value, where):
+    label = CWRU_LABELS.get(value, value)
+    if label not in LABELS:
+        raise UserError(f'{where}: unknown fault {value!r} (expected one of '
+                        f'{", ".join(sorted(set(CWRU_LABELS) | set(LABELS)))})')
+    return label
+
+
+def catalog_records(directory, window_s=1.0, channel=None, bearing=None):
+    """(name, signal, fs, shaft_hz, geometry, label) of every record of directory's catalog.csv.
+
+    Columns: file, fault (normal/inner/outer/ball or the verdict names), fs_hz, rpm or rpm_nominal,
+    and optionally channel and bearing (designation in msg_config/params/bearings.yaml); channel and
+    bearing given here override the catalog's. The speed is the catalog's rpm where given, else the
+    file's own speed signal, else rpm_nominal. Healthy records are cut into window_s windows, each one
+    record (a monitoring system judges windows, and a false alarm is one window called faulty).
     """
     directory = Path(directory)
     cat = directory / 'catalog.csv'
     if not cat.is_file():
-        raise UserError(f'{directory}: no catalog.csv (expected the CWRU development subset)')
-    geom = bearing_by_designation('6205')
+        raise UserError(f'{directory}: no catalog.csv (columns file, fault, fs_hz, rpm or rpm_nominal, '
+                        'channel, bearing)')
     with open(cat, newline='', encoding='utf-8') as f:
         rows = list(csv.DictReader(f))
+    for col in ('file', 'fault', 'fs_hz'):
+        if rows and col not in rows[0]:
+            raise UserError(f'{cat}: no column {col!r}')
+    geometries = {}
     for row in rows:
-        label = CWRU_LABELS.get(row['fault'])
-        if label is None:
-            raise UserError(f'{cat}: unknown fault {row["fault"]!r} in row {row["file"]}')
-        rpm = None if row.get('rpm') else float(row['rpm_nominal'])
-        rec = load_signal(directory / row['file'], fs=float(row['fs_hz']), rpm=rpm)
+        label = _label(row['fault'], f'{cat} row {row["file"]}')
+        name = bearing or row.get('bearing') or '6205'
+        if name not in geometries:
+            geometries[name] = bearing_by_designation(name)
+        rpm = row.get('rpm') or row.get('rpm_nominal')
+        rec = load_signal(directory / row['file'], channel=channel or row.get('channel') or None,
+                          fs=float(row['fs_hz']), rpm=float(rpm) if rpm else None)
+        if rec.shaft_hz is None:
+            raise UserError(f'{cat} row {row["file"]}: no speed (columns rpm, rpm_nominal, or in the file)')
         if label == 'healthy':
             n = int(round(window_s * rec.fs_hz))
             for i in range(rec.signal.size // n):
                 yield (f'{row["file"]}[{i * window_s:g}-{(i + 1) * window_s:g} s]',
-                       rec.signal[i * n:(i + 1) * n], rec.fs_hz, rec.shaft_hz, geom, label)
+                       rec.signal[i * n:(i + 1) * n], rec.fs_hz, rec.shaft_hz, geometries[name], label)
         else:
-            yield row['file'], rec.signal, rec.fs_hz, rec.shaft_hz, geom, label
+            yield row['file'], rec.signal, rec.fs_hz, rec.shaft_hz, geometries[name], label
+
+
+def cwru_records(directory, window_s=1.0):
+    """catalog_records of a CWRU folder as its catalog says (drive end, 6205, unless it names others)."""
+    return catalog_records(directory, window_s)
 
 
 def timing_ms_per_second(fs_hz=50000.0, repeats=5, seed=0):
@@ -126,7 +168,7 @@ def timing_ms_per_second(fs_hz=50000.0, repeats=5, seed=0):
 
 
 def format_report(ev, timing_ms=None):
-    lines = [f'{"record":34s} {"label":16s} {"verdict":16s} {"conf":>5s}  {"band_hz":>15s}  scores O/I/B']
+    lines = [f'{"record":34s} {"label":16s} {"verdict":16s} {"conf":>5s}  {"band_hz":>15s}  decades O/I/B']
     for r in ev.results:
         mark = 'ok' if r.correct else ('WRONG' if r.confidently_wrong else '--')
         s = r.scores
@@ -141,11 +183,16 @@ def format_report(ev, timing_ms=None):
         lines.append(f'{l:16s}' + ''.join(f'{row[v]:16d}' for v in VERDICTS))
     c = ev.counts()
     lines.append('')
-    lines.append(f'fault records: {c["fault_records"]}, correct location: {c["correct_location"]}, '
-                 f'unclear: {c["unclear"]}, called healthy: {c["called_healthy"]}, '
-                 f'confidently wrong (conf >= {CONFIDENT}): {c["confidently_wrong"]}')
-    lines.append(f'healthy windows: {c["healthy_windows"]}, called faulty: {c["healthy_called_faulty"]}, '
-                 f'unclear: {c["healthy_unclear"]}')
+    lines.append(f'fault records: {c["fault_records"]}, located: {c["correct_location"]}, '
+                 f'unclear: {c["unclear"]}, called healthy: {c["called_healthy"]} '
+                 f'({c["called_healthy_confident"]} at conf >= {CONFIDENT}), wrong place: {c["wrong_place"]} '
+                 f'({c["confidently_wrong"]} at conf >= {CONFIDENT})')
+    lines.append(f'healthy records/windows: {c["healthy_windows"]}, false alarms: {c["healthy_called_faulty"]} '
+                 f'({c["healthy_called_faulty_confident"]} at conf >= {CONFIDENT}), unclear: {c["healthy_unclear"]}')
+    from bearing_twin.analysis.confidence_fit import format_reliability
+    rows, ece = ev.calibration()
+    lines.append('')
+    lines.append(format_reliability(rows, ece, 'calibration (verdicts other than unclear; right = verdict is the label)'))
     if timing_ms is not None:
         lines.append(f'analysis time: {timing_ms:.1f} ms per 1 s of 50 kHz data (best of 5, band selection included)')
     return '\n'.join(lines)

@@ -1,26 +1,44 @@
-"""Evidence of each fault type in a squared-envelope spectrum: harmonic families and sidebands.
+"""Evidence of each fault type in a squared-envelope spectrum: harmonic families, sidebands, cage lines.
 
-Each line is measured as its peak amplitude over the median of the spectrum around it (the local
-floor), in dB (20 log10 of the amplitude ratio). The fundamental is searched within the slip
-tolerance of its kinematic value (balls slip: 1-2 %, Randall & Antoni 2011 Sec. 2.1); harmonics and
-sidebands are then searched tightly around multiples of the frequency actually found, because a
-family of true bearing lines keeps its spacing while unrelated lines do not.
+Every line is measured twice: its peak amplitude over the median of the spectrum around it, in dB
+(for people), and as a p-value, the probability that a spectrum without cyclostationarity at that
+frequency gives a peak as high in the window searched (significance.py: for the decision). The
+fundamental is searched within the slip tolerance of its kinematic value (balls slip: 1-2 %, Randall &
+Antoni 2011 Sec. 2.1); harmonics and sidebands are then searched tightly around multiples of the
+frequency actually found, because a family of true bearing lines keeps its spacing while unrelated
+lines do not.
 
-A rolling element has a second signature besides 2 x BSF: the damaged ball travels with the cage,
-in and out of the load zone, so its impacts are amplitude-modulated at the cage frequency and the
-envelope spectrum carries FTF and its first harmonics even where the 2 x BSF lines are lost in the
-noise (Randall & Antoni 2011 Sec. 2.1). An ideal race fault does not give these lines: every ball
-meets an outer-race spall alike (n x FTF = BPFO, not FTF), and an inner-race spall is modulated by the
-shaft, not the cage.
+A family's own lines (BPFO, BPFI or 2 x BSF and their harmonics) decide whether it is significant;
+what healthy machines show too never does on its own: shaft harmonics and lines another family shares
+are not counted at all, and sidebands (shaft rate around BPFI, FTF around 2 x BSF) and a rolling
+element's cage lines (FTF x 1..3: the damaged ball travels with the cage through the load zone,
+Randall & Antoni 2011 Sec. 2.1) are reported as support of a family, never as its evidence. Cage modulation is present in healthy bearings too (uneven rolling elements or cage, several
+bearings on one shaft), so it cannot tell a fault on its own.
 """
 from dataclasses import dataclass, field
 import math
 
 import numpy as np
 
+from bearing_twin.analysis.significance import (log_exceedance, log_fisher, log_max_of_bins,
+                                                median_floor_equivalent_bins, strength)
 from bearing_twin.model.bearing_geometry import fault_frequencies, fault_lines
 
 FAULT_TYPES = ('outer_race', 'inner_race', 'rolling_element')
+CAGE_HARMONICS = 3   # FTF x 1..3: below the shaft line's neighbourhood, and far from n x FTF = BPFO
+
+
+@dataclass(frozen=True)
+class Line:
+    found_hz: float
+    db: float          # peak over the local median, dB (20 log10 amplitude ratio)
+    log_p: float       # ln of the chance of a peak this high in the window searched where the
+                       # signal has no cyclostationarity there
+    tested: bool = True   # False where the window falls outside the spectrum or on another line
+
+    @staticmethod
+    def untested(centre_hz):
+        return Line(float(centre_hz), 0.0, 0.0, False)
 
 
 @dataclass
@@ -28,50 +46,85 @@ class FamilyEvidence:
     fault: str
     expected_hz: float                 # kinematic fundamental
     found_hz: float                    # where the fundamental peak was found
-    harmonics_db: list                 # dB over the local floor, harmonic 1..H
-    harmonics_found_hz: list
-    ambiguous: list                    # per harmonic: True where another family has a line there
-    sidebands: list = field(default_factory=list)   # per harmonic: {'spacing_hz', 'lower_db', 'upper_db'}
-    cage_db: list = field(default_factory=list)     # rolling element only: FTF harmonics 1..3, dB
-    cage_found_hz: list = field(default_factory=list)
-    score: float = 0.0
+    harmonics: list                    # Line per harmonic 1..H
+    ambiguous: list                    # per harmonic: True where another family or the shaft has a line
+    sidebands: list = field(default_factory=list)   # per harmonic: (lower Line, upper Line)
+    cage: list = field(default_factory=list)         # rolling element only: Line per FTF x 1..3
+    log_p_own: float = 0.0             # Fisher over the family's own counted harmonics (ln p)
+    log_p_support: float = 0.0         # Fisher over its sidebands and cage lines (ln p)
+    n_own: int = 0
+
+    @property
+    def log_p_all(self):
+        """Own lines and support together: how strongly the family is shown, once its own lines are."""
+        lines = [h for h, a in zip(self.harmonics, self.ambiguous) if h.tested and not a] + self.support_lines()
+        return log_fisher(ln.log_p for ln in lines)
+
+    def support_lines(self):
+        return [ln for pair in self.sidebands for ln in pair if ln.tested] + [ln for ln in self.cage if ln.tested]
 
     def to_dict(self):
-        return {'expected_hz': self.expected_hz, 'found_hz': self.found_hz,
-                'harmonics_db_over_floor': [round(float(v), 2) for v in self.harmonics_db],
-                'harmonics_found_hz': [round(float(v), 3) for v in self.harmonics_found_hz],
-                'harmonics_ambiguous': [bool(a) for a in self.ambiguous],
-                'sidebands': [{k: (round(float(v), 2) if isinstance(v, float) else v) for k, v in s.items()}
-                              for s in self.sidebands],
-                **({'cage_db_over_floor': [round(float(v), 2) for v in self.cage_db],
-                    'cage_found_hz': [round(float(v), 3) for v in self.cage_found_hz]}
-                   if self.cage_db else {}),
-                'score': round(float(self.score), 3)}
+        out = {'expected_hz': self.expected_hz, 'found_hz': self.found_hz,
+               'harmonics_db_over_floor': [round(h.db, 2) for h in self.harmonics],
+               'harmonics_found_hz': [round(h.found_hz, 3) for h in self.harmonics],
+               'harmonics_decades': [round(strength(h.log_p), 2) for h in self.harmonics],
+               'harmonics_ambiguous': [bool(a) for a in self.ambiguous],
+               'sidebands': [{'harmonic': k, 'lower_db': round(lo.db, 2), 'upper_db': round(hi.db, 2),
+                              'decades': round(strength(min(lo.log_p, hi.log_p)), 2)}
+                             for k, (lo, hi) in enumerate(self.sidebands, start=1)],
+               'own_decades': round(strength(self.log_p_own), 2),
+               'support_decades': round(strength(self.log_p_support), 2),
+               'lines_counted': self.n_own}
+        if self.cage:
+            out['cage_db_over_floor'] = [round(c.db, 2) for c in self.cage]
+            out['cage_found_hz'] = [round(c.found_hz, 3) for c in self.cage]
+        return out
 
 
-def line_db(freq, amp, centre_hz, tol_hz, floor_half_width_hz):
-    """Largest peak within centre +- tol and its height over the local median floor.
+def measure_line(freq, amp, centre_hz, tol_hz, floor_half_width_hz, top_hz=None):
+    """Line: the largest peak within centre +- tol, its height over the local median floor (dB) and
+    its p-value (significance.py) for the number of bins searched.
 
-    freq must be evenly spaced (an FFT grid). Returns (found_hz, db); (centre, 0.0) where the window
-    falls outside the spectrum.
+    freq must be evenly spaced (an FFT grid); top_hz (default the spectrum's end) is the highest
+    frequency where the floor of this spectrum is level enough to test.
     """
     f0, df, n = float(freq[0]), float(freq[1] - freq[0]), freq.size
     tol = max(tol_hz, 1.01 * df)
+    top = float(freq[-1]) if top_hz is None else min(top_hz, float(freq[-1]))
     # Index arithmetic on the even grid instead of a search: this runs hundreds of times per record.
     i0, i1 = _first_at_or_above(centre_hz - tol, f0, df, n), _first_at_or_above(centre_hz + tol, f0, df, n)
-    if i0 >= n or i1 <= i0 or centre_hz + tol > freq[-1]:
-        return centre_hz, 0.0
-    i = i0 + int(np.argmax(amp[i0:i1]))
+    if i0 >= n or i1 <= i0 or centre_hz + tol > top or i0 < 1:
+        return Line.untested(centre_hz)
+    i = _highest_peak(amp, i0, i1)
+    if i is None:
+        # Only the skirt of a line outside the window: nothing of this family here.
+        return Line(centre_hz, 0.0, 0.0)
     w = max(floor_half_width_hz, 10 * df)
     j0 = max(_first_at_or_above(centre_hz - w, f0, df, n), 1)
     j1 = _first_at_or_above(centre_hz + w, f0, df, n)
     seg = amp[j0:j1]
-    if seg.size == 0:
-        return float(freq[i]), 0.0
-    floor = _median(seg)
+    floor = _median(seg * seg) if seg.size else 0.0
     if not floor > 0:
-        return float(freq[i]), 0.0
-    return float(freq[i]), float(20.0 * math.log10(amp[i] / floor))
+        return Line.untested(centre_hz)
+    power = float(amp[i] * amp[i])
+    ratio = power / (floor / math.log(2.0))
+    log_p = log_max_of_bins(log_exceedance(ratio, median_floor_equivalent_bins(seg.size)), i1 - i0)
+    return Line(float(freq[i]), float(10.0 * math.log10(power / floor)), log_p)
+
+
+def _highest_peak(amp, i0, i1):
+    """Index of the highest local maximum of amp in [i0, i1) (compared with the bins on either side,
+    also outside the window), or None: a window on the flank of a stronger line outside it holds no
+    line of its own, however high that flank stands over the floor."""
+    j0, j1 = max(i0 - 1, 0), min(i1 + 1, amp.size)
+    seg = amp[j0:j1]
+    inner = np.arange(i0 - j0, i1 - j0)
+    left = np.where(inner > 0, seg[np.maximum(inner - 1, 0)], -np.inf)
+    right = np.where(inner < seg.size - 1, seg[np.minimum(inner + 1, seg.size - 1)], -np.inf)
+    peaks = inner[(seg[inner] >= left) & (seg[inner] >= right)]
+    if peaks.size == 0:
+        return None
+    return j0 + int(peaks[np.argmax(seg[peaks])])
 
 
 def _first_at_or_above(v, f0, df, n):
@@ -96,96 +149,78 @@ def slip_window(fault, settings):
     return (speed, slip) if fault == 'inner_race' else (slip, speed)
 
 
-def family_evidence(freq, amp, geometry, shaft_hz, settings):
-    """FamilyEvidence of every fault type in the spectrum (freq, amp)."""
+def _search(freq, amp, f0, fault, settings, floor_w, top):
+    lo_frac, hi_frac = slip_window(fault, settings)
+    return measure_line(freq, amp, f0 * (1 + (hi_frac - lo_frac) / 2), f0 * (hi_frac + lo_frac) / 2,
+                        floor_w, top)
+
+
+def other_lines(lines, ff, shaft_hz, fault, top_hz):
+    """Frequencies that do not tell this family from another: shaft harmonics, and every other
+    family's harmonics with their first sidebands (shaft rate for the races: an inner-race spall turns
+    with the shaft, an outer-race response is modulated by the rotating load; cage rate for a rolling
+    element)."""
+    others = [m * shaft_hz for m in range(1, int(top_hz / shaft_hz) + 2)]
+    for t in FAULT_TYPES:
+        if t != fault:
+            base = lines[t]['harmonics'][0]
+            side = ff['ftf'] if t == 'rolling_element' else shaft_hz
+            for m in range(1, int(top_hz / base) + 2):
+                others += [m * base, m * base - side, m * base + side]
+    return np.asarray(others)
+
+
+def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None):
+    """FamilyEvidence of every fault type in the spectrum (freq, amp); lines above top_hz untested."""
     ff = fault_frequencies(geometry, shaft_hz)
     lines = {t: fault_lines(geometry, shaft_hz, t, settings.n_harmonics) for t in FAULT_TYPES}
+    floor_w = settings.floor_half_width_orders * shaft_hz
     out = {}
     for fault in FAULT_TYPES:
         spec = lines[fault]
-        f0 = spec['harmonics'][0]
-        floor_w = settings.floor_half_width_orders * shaft_hz
-        lo_frac, hi_frac = slip_window(fault, settings)
-        found, db1 = line_db(freq, amp, f0 * (1 + (hi_frac - lo_frac) / 2), f0 * (hi_frac + lo_frac) / 2,
-                             floor_w)
-        dbs, founds, amb, sbs = [db1], [found], [], []
+        first = _search(freq, amp, spec['harmonics'][0], fault, settings, floor_w, top_hz)
+        harmonics = [first]
         for k in range(2, settings.n_harmonics + 1):
-            c = k * found
-            fk, dbk = line_db(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w)
-            dbs.append(dbk)
-            founds.append(fk)
-        top = founds[-1] * 1.1
-        others = [m * shaft_hz for m in range(1, int(top / shaft_hz) + 2)]
-        for t in FAULT_TYPES:
-            if t != fault:
-                # Another family's lines: its harmonics and their first sidebands (shaft rate for
-                # the races: an inner-race spall turns with the shaft, an outer-race response is
-                # modulated by the rotating load; cage rate for a rolling element).
-                base = lines[t]['harmonics'][0]
-                side = ff['ftf'] if t == 'rolling_element' else shaft_hz
-                for m in range(1, int(top / base) + 2):
-                    others += [m * base, m * base - side, m * base + side]
-        others = np.asarray(others)
+            c = k * first.found_hz
+            harmonics.append(measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w, top_hz))
+        others = other_lines(lines, ff, shaft_hz, fault, harmonics[-1].found_hz * 1.1)
 
         def ambiguous(f):
             return bool(np.any(np.abs(f - others) <= settings.ambiguity_fraction * f))
 
-        for k, fk in enumerate(founds, start=1):
-            # A harmonic that coincides with a line of another family (or a shaft harmonic) cannot
-            # tell the two apart: 2 x BPFI and 3 x BPFO of a 6205 are 0.8 % apart. Its sidebands
-            # then cannot either.
-            near = ambiguous(fk)
-            amb.append(near)
-            sp = spec['sideband_spacing']
-            if sp > 0 and not near:
-                tol = settings.harmonic_tolerance_fraction * fk
-                _, lo = (None, 0.0) if ambiguous(fk - sp) else line_db(freq, amp, fk - sp, tol, floor_w)
-                _, hi = (None, 0.0) if ambiguous(fk + sp) else line_db(freq, amp, fk + sp, tol, floor_w)
-                sbs.append({'harmonic': k, 'spacing_hz': float(sp), 'lower_db': lo, 'upper_db': hi,
-                            'found': bool(max(lo, hi) >= settings.sideband_db)})
-        ev = FamilyEvidence(fault, float(f0), float(found), dbs, founds, amb, sbs)
+        # A harmonic that coincides with a line of another family (or a shaft harmonic) cannot tell
+        # the two apart (2 x BPFI and 3 x BPFO of a 6205 are 0.8 % apart); its sidebands then neither.
+        amb = [ambiguous(h.found_hz) for h in harmonics]
+        sidebands = []
+        sp = spec['sideband_spacing']
+        if sp > 0:
+            for h, a in zip(harmonics, amb):
+                pair = []
+                for s in (-sp, sp):
+                    c = h.found_hz + s
+                    pair.append(Line.untested(c) if not h.tested or ambiguous(c) else
+                                measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w, top_hz))
+                sidebands.append(tuple(pair))
+        ev = FamilyEvidence(fault, float(spec['harmonics'][0]), first.found_hz, harmonics, amb, sidebands)
         if fault == 'rolling_element':
-            ev.cage_db, ev.cage_found_hz = _cage_lines(freq, amp, ff['ftf'], floor_w, ambiguous, settings)
-        ev.score = family_score(ev, settings)
+            ev.cage = _cage_lines(freq, amp, ff['ftf'], floor_w, ambiguous, settings, top_hz)
+        own = [h for h, a in zip(harmonics, amb) if h.tested and not a]
+        ev.n_own = len(own)
+        ev.log_p_own = log_fisher(h.log_p for h in own)
+        ev.log_p_support = log_fisher(ln.log_p for ln in ev.support_lines())
         out[fault] = ev
     return out
 
 
-CAGE_HARMONICS = 3   # FTF x 1..3: below the shaft line's neighbourhood, and far from n x FTF = BPFO
-
-
-def _cage_lines(freq, amp, ftf, floor_w, ambiguous, settings):
-    """dB over the floor of FTF (searched on its slip side, like 2 x BSF) and its harmonics 2..3
-    around multiples of the FTF found; 0 dB for a harmonic on another family's or a shaft line."""
-    lo_frac, hi_frac = slip_window('rolling_element', settings)
-    found, db1 = line_db(freq, amp, ftf * (1 + (hi_frac - lo_frac) / 2), ftf * (hi_frac + lo_frac) / 2,
-                         floor_w)
-    dbs, founds = [db1], [found]
+def _cage_lines(freq, amp, ftf, floor_w, ambiguous, settings, top_hz):
+    """FTF (searched on its slip side, like 2 x BSF) and its harmonics 2..3 around multiples of the
+    FTF found; a harmonic on another family's or a shaft line is not tested."""
+    first = _search(freq, amp, ftf, 'rolling_element', settings, floor_w, top_hz)
+    out = [first]
     for k in range(2, CAGE_HARMONICS + 1):
-        fk, dbk = line_db(freq, amp, k * found, settings.harmonic_tolerance_fraction * k * found, floor_w)
-        dbs.append(0.0 if ambiguous(fk) else dbk)
-        founds.append(fk)
-    return dbs, founds
+        c = k * first.found_hz
+        out.append(Line.untested(c) if ambiguous(c) else
+                   measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w, top_hz))
+    return out
 
 
-def _harmonic_score(ev, settings):
-    thr = settings.line_db
-    if ev.harmonics_db[0] < thr:
-        return 0.0
-    s = 0.0
-    for db, amb in zip(ev.harmonics_db, ev.ambiguous):
-        if not amb:
-            s += max(0.0, db - thr)
-    for sb in ev.sidebands:  # only those of unambiguous harmonics are measured
-        s += 0.5 * max(0.0, max(sb['lower_db'], sb['upper_db']) - settings.sideband_db)
-    return s
-
-
-def family_score(ev, settings):
-    """Evidence score: dB above the line threshold summed over harmonics no other family explains,
-    plus half of that for sidebands found; zero unless the fundamental itself stands out. A rolling
-    element adds its cage-modulation lines, scored the same way (zero unless FTF itself stands out)."""
-    s = _harmonic_score(ev, settings)
-    if ev.cage_db and ev.cage_db[0] >= settings.line_db:
-        s += sum(max(0.0, db - settings.line_db) for db in ev.cage_db)
-    return s

@@ -16,10 +16,11 @@ LOCATIONS = ('outer_race', 'inner_race', 'rolling_element')
 
 
 def simulated_records(bearings=('6203_paper', '6205'), speeds_rpm=(600.0, 1500.0), lengths_mm=(0.5, 1.0),
-                      noise_factors=(1.0, 4.0), duration_s=2.0, settle_s=0.1, seed=0):
+                      noise_factors=(1.0, 4.0), duration_s=2.0, settle_s=0.1, seed=0, healthy_runs=1):
+    """healthy_runs: healthy runs (each its own seed) per bearing, speed and noise level."""
     cases = []
     for bearing, rpm, noise in itertools.product(bearings, speeds_rpm, noise_factors):
-        cases.append((bearing, rpm, noise, None, None))
+        cases += [(bearing, rpm, noise, None, None)] * healthy_runs
         for loc, length in itertools.product(LOCATIONS, lengths_mm):
             cases.append((bearing, rpm, noise, loc, length))
     for i, (bearing, rpm, noise, loc, length) in enumerate(cases):
@@ -34,5 +35,5 @@ def simulated_records(bearings=('6203_paper', '6205'), speeds_rpm=(600.0, 1500.0
         out = twin.advance(int(duration_s * fs))
         shaft_hz = float(np.mean(out['speed'])) / (2 * math.pi)
         name = f'{bearing} {rpm:.0f}rpm noise x{noise:g} ' + \
-            ('healthy' if loc is None else f'{loc} {length:g}mm')
+            (f'healthy #{i}' if loc is None else f'{loc} {length:g}mm')
         yield name, out['accel_y'], fs, shaft_hz, cfg.geometry, loc or 'healthy'

@@ -2,8 +2,7 @@
 
 Both signals go through the same analysis (bearing_twin.analysis.detector.diagnose with the twin's
 bearing geometry). Reported per signal: verdict, RMS, kurtosis (Pearson, 3 for a Gaussian), crest factor,
-and the fault lines its squared-envelope spectrum shows (fundamental >= the detector's line_db over the
-local floor); across the two: how far the found line frequencies agree (%), and the similarity of the
+and the fault lines its squared-envelope spectrum shows (the families the detector finds significant); across the two: how far the found line frequencies agree (%), and the similarity of the
 two envelope spectra (cosine similarity of the amplitude spectra resampled to a common grid from
 1 Hz to the lower of the two maximum frequencies; 1 = same shape, scale does not matter).
 """
@@ -58,8 +57,7 @@ def lines_shown(diag, settings) -> dict:
     out = {}
     for fault in FAULT_TYPES:
         ev = diag.indicators[fault]
-        db = ev['harmonics_db_over_floor']
-        if db and db[0] >= settings.line_db:
+        if ev['significant']:
             out[fault] = float(ev['found_hz'])
     return out
 

@@ -69,10 +69,13 @@ def run(args):
         i = out['indicators'][t]
         hs = ', '.join(f'{db:.1f}{"*" if a else ""}' for db, a in
                        zip(i['harmonics_db_over_floor'], i['harmonics_ambiguous']))
-        sb = sum(s['found'] for s in i['sidebands'])
         print(f'  {t:16s} found {i["found_hz"]:8.2f} Hz  harmonics dB over floor [{hs}]  '
-              f'sidebands found {sb}  score {i["score"]:.1f}')
-    print('  (* = coincides with another family\'s line, not counted)')
+              f'evidence {i["family_decades"]:.1f} decades{" (significant)" if i["significant"] else ""}, '
+              f'support {i["support_decades"]:.1f}')
+    print(f'  (* = coincides with another family\'s line, not counted; evidence = -log10 p of the own lines, '
+          f'corrected for the spectra; significant from {d.details["threshold_decades"]:.1f} = -log10(pfa / 3))')
+    for line in out['evidence']:
+        print(f'  {line}')
     print(f'velocity RMS 10-1000 Hz: {d.velocity_rms_mm_s:.2f} mm/s, ISO 20816-3 zone {d.iso_zone} '
           f'({settings.machine_group})')
     return 0

@@ -1,0 +1,55 @@
+"""`bearing-twin evaluate DIR`: the fault analysis on every record of a labelled folder (catalog.csv)."""
+import json
+
+HELP = ('evaluate the fault analysis on the records of DIR against its catalog.csv: per-record table, '
+        'confusion matrix, counts, calibration, timing')
+
+
+def add_arguments(p, default_dir=None):
+    if default_dir is None:
+        p.add_argument('directory', metavar='DIR', help='folder with the recordings and catalog.csv (columns '
+                       'file, fault, fs_hz, rpm or rpm_nominal, channel, bearing)')
+    else:
+        p.add_argument('directory', metavar='DIR', nargs='?', default=default_dir,
+                       help=f'folder with the recordings and catalog.csv (default {default_dir})')
+    p.add_argument('--channel', default=None, help='channel of every record (DE, FE, BA, ...; default: the '
+                   "catalog's channel column)")
+    p.add_argument('--bearing', default=None, help="bearing of every record (default: the catalog's bearing "
+                   'column, else 6205)')
+    p.add_argument('--pfa', type=float, default=None,
+                   help='false-alarm probability per record of the fault flags (default 1e-3)')
+    p.add_argument('--window-s', type=float, default=1.0, help='window length for the healthy records (s)')
+    p.add_argument('--no-timing', action='store_true', help='skip the 50 kHz timing measurement')
+    p.add_argument('--speed-error', type=float, default=0.0, metavar='F',
+                   help='give every record a speed off by this fraction (-0.02: 2 %% low), as a nameplate '
+                        'or nominal speed would be; the analysis must read the right one from the record')
+    p.add_argument('--json', action='store_true', help='print counts, calibration and per-record results as JSON')
+
+
+def run(args):
+    from dataclasses import replace
+    from bearing_twin.errors import UserError
+    from bearing_twin.analysis.detector import DetectorSettings
+    from bearing_twin.analysis.evaluation import catalog_records, evaluate, format_report, timing_ms_per_second
+    if not args.window_s > 0:
+        raise UserError(f'--window-s {args.window_s}: must be positive')
+    if not -0.2 <= args.speed_error <= 0.2:
+        raise UserError(f'--speed-error {args.speed_error}: must be between -0.2 and 0.2')
+    settings = DetectorSettings() if args.pfa is None else replace(DetectorSettings(), pfa=args.pfa)
+    k = 1.0 + args.speed_error
+    records = catalog_records(args.directory, args.window_s, args.channel, args.bearing)
+    ev = evaluate(((name, x, fs, shaft * k, geom, label) for name, x, fs, shaft, geom, label in records),
+                  settings)
+    timing = None if args.no_timing else timing_ms_per_second()
+    if args.json:
+        rows, ece = ev.calibration()
+        print(json.dumps({'counts': ev.counts(), 'confusion': ev.confusion(), 'timing_ms_per_s_50khz': timing,
+                          'pfa': settings.pfa,
+                          'calibration': {'expected_calibration_error': ece,
+                                          'bins': [{'lo': lo, 'hi': hi, 'count': n, 'mean_confidence': mc,
+                                                    'fraction_right': fr} for lo, hi, n, mc, fr in rows]},
+                          'records': [{'name': r.name, 'label': r.label, 'verdict': r.verdict,
+                                       'confidence': r.confidence} for r in ev.results]}))
+    else:
+        print(format_report(ev, timing))
+    return 0

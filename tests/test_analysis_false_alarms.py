@@ -1,0 +1,81 @@
+"""The stated false-alarm probability holds on records without a fault.
+
+Each record is flagged (any verdict other than healthy) with probability at most `pfa` when nothing in
+it is cyclostationary at a bearing frequency. Over N independent records the count flagged is then
+binomial(N, <= pfa): the tests assert it stays at or below the count that a binomial(N, pfa) exceeds
+with probability below 1e-3, so a detector whose real rate were above pfa would be caught, while a
+correct one fails once in a thousand runs at most (the records are seeded: the outcome is fixed)."""
+import numpy as np
+import pytest
+import scipy.stats
+
+from bearing_twin.analysis.detector import DetectorSettings, diagnose
+from bearing_twin.model.bearing_geometry import bearing_by_designation
+
+G = bearing_by_designation('6205')
+FS, SHAFT, N, PFA = 12000.0, 1750.0 / 60.0, 60, 0.05
+
+
+def binomial_bound(n, p, tail=1e-3):
+    """Smallest k with P(X > k) < tail for X ~ binomial(n, p)."""
+    return int(scipy.stats.binom.isf(tail, n, p))
+
+
+def noise(kind, seed, duration_s=2.0):
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(int(duration_s * FS))
+    t = np.arange(x.size) / FS
+    if kind == 'pink':
+        X = np.fft.rfft(x)
+        X[1:] /= np.sqrt(np.fft.rfftfreq(x.size, 1 / FS)[1:])
+        x = np.fft.irfft(X, x.size)
+    elif kind == 'shaft_and_cage_modulated':
+        # healthy bearings show this too: unbalance at the shaft rate, uneven balls at the cage rate
+        x *= (1 + 0.3 * np.sin(2 * np.pi * SHAFT * t + rng.uniform(0, 6))
+              + 0.2 * np.sin(2 * np.pi * G.orders()['ftf'] * SHAFT * t + rng.uniform(0, 6)))
+    elif kind == 'shaft_and_supply_lines':
+        for k in range(1, 6):
+            x += 0.5 * np.sin(2 * np.pi * k * SHAFT * t + rng.uniform(0, 6))
+        x += 0.5 * np.sin(2 * np.pi * 60.0 * t) + 0.3 * np.sin(2 * np.pi * 120.0 * t)
+    return x
+
+
+@pytest.mark.parametrize('kind', ['white', 'pink', 'shaft_and_cage_modulated', 'shaft_and_supply_lines'])
+def test_flagged_fraction_of_fault_free_noise_is_within_the_binomial_bound_of_pfa(kind):
+    s = DetectorSettings(pfa=PFA)
+    flagged = sum(diagnose(noise(kind, seed), FS, SHAFT, G, s).verdict != 'healthy' for seed in range(N))
+    assert flagged <= binomial_bound(N, PFA), (kind, flagged)
+
+
+def test_a_stricter_pfa_flags_no_more_and_the_default_flags_none():
+    strict, loose = DetectorSettings(pfa=1e-3), DetectorSettings(pfa=0.2)
+    flags_loose = flags_strict = 0
+    for seed in range(30):
+        x = noise('white', 1000 + seed)
+        d_loose, d_strict = diagnose(x, FS, SHAFT, G, loose), diagnose(x, FS, SHAFT, G, strict)
+        flags_loose += d_loose.verdict != 'healthy'
+        flags_strict += d_strict.verdict != 'healthy'
+        assert not (d_strict.verdict != 'healthy' and d_loose.verdict == 'healthy')
+    assert flags_strict <= binomial_bound(30, 1e-3) and flags_loose <= binomial_bound(30, 0.2)
+
+
+def test_modulated_noise_without_impacts_is_healthy_not_a_rolling_element():
+    """Shaft and cage modulation alone (30 % and 20 %, no impacts) gives strong FTF lines, which are
+    support only: the verdict is healthy, at the default pfa, in 10 of 10 records."""
+    for seed in range(10):
+        d = diagnose(noise('shaft_and_cage_modulated', 500 + seed), FS, SHAFT, G)
+        assert d.verdict == 'healthy', (seed, d.scores)
+        assert d.indicators['rolling_element']['cage_db_over_floor'][0] > 10.0 or seed > 0
+
+
+@pytest.mark.slow
+def test_the_twins_healthy_runs_are_flagged_within_the_bound():
+    """Healthy twin runs at three speeds, two bearings and three sensor-noise levels (18 runs of 1.5 s at
+    50 kHz, each its own seed) at pfa 0.05."""
+    from bearing_twin.analysis.simulated import simulated_records
+    recs = simulated_records(speeds_rpm=(600.0, 1000.0, 1500.0), lengths_mm=(), noise_factors=(1.0, 8.0, 32.0),
+                             duration_s=1.5, seed=100)
+    s = DetectorSettings(pfa=PFA)
+    verdicts = [diagnose(x, fs, shaft, g, s).verdict for _, x, fs, shaft, g, label in recs]
+    assert len(verdicts) == 18
+    assert sum(v != 'healthy' for v in verdicts) <= binomial_bound(18, PFA)

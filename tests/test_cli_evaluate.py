@@ -1,0 +1,72 @@
+"""`bearing-twin evaluate DIR` on any labelled folder: a synthetic one whose answers are known, and the
+fan-end CWRU records (../shared/data/cwru_fe, 6203, channel FE)."""
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.io
+
+from bearing_twin.analysis.synthetic import impulse_train_signal
+from bearing_twin.cli.main import main
+from bearing_twin.model.bearing_geometry import bearing_by_designation
+
+FS = 12000.0
+CWRU_FE = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru_fe'
+
+
+def _labelled_folder(tmp_path, bearing='6203'):
+    g = bearing_by_designation(bearing)
+    rows = []
+    for i, (fault, label) in enumerate([('outer_race', 'outer'), ('inner_race', 'inner'), ('healthy', 'normal'),
+                                        ('outer_race', 'outer_race'), ('healthy', 'normal')]):
+        s = impulse_train_signal(FS, 3.0 if fault == 'healthy' else 2.0, g, 29.0, fault, amplitude=8.0, seed=i)
+        name = f'rec{i}.mat'
+        scipy.io.savemat(tmp_path / name, {f'X{i:03d}_FE_time': s.signal[:, None] / 9.80665,
+                                           f'X{i:03d}RPM': np.array([[29.0 * 60]])})
+        rows.append({'file': name, 'fault': label, 'fs_hz': FS, 'rpm': '', 'rpm_nominal': 1740,
+                     'channel': 'FE', 'bearing': bearing})
+    with open(tmp_path / 'catalog.csv', 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return tmp_path
+
+
+def test_evaluate_prints_table_counts_calibration_and_timing(tmp_path, capsys):
+    d = _labelled_folder(tmp_path)
+    assert main(['evaluate', str(d), '--no-timing']) == 0
+    out = capsys.readouterr().out
+    for words in ('confusion matrix', 'located: 3', 'false alarms: 0', 'expected calibration error',
+                  'healthy records/windows: 6'):
+        assert words in out, words
+    assert main(['evaluate', str(d), '--no-timing', '--json', '--pfa', '0.01']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res['pfa'] == 0.01 and res['counts']['correct_location'] == 3
+    assert len(res['records']) == 3 + 6   # the healthy records are cut into 1 s windows
+    assert 0.0 <= res['calibration']['expected_calibration_error'] <= 1.0
+
+
+def test_evaluate_refuses_a_folder_without_catalog_and_an_unknown_label(tmp_path, capsys):
+    assert main(['evaluate', str(tmp_path), '--no-timing']) == 2
+    assert 'catalog.csv' in capsys.readouterr().err
+    d = _labelled_folder(tmp_path)
+    text = (d / 'catalog.csv').read_text().replace(',inner,', ',cracked,')
+    (d / 'catalog.csv').write_text(text)
+    assert main(['evaluate', str(d), '--no-timing']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'cracked' in err[0]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not (CWRU_FE / 'catalog.csv').is_file(), reason=f'fan-end CWRU records not found at {CWRU_FE}')
+def test_fan_end_records_with_channel_and_bearing_given(capsys):
+    """The fan-end 6203 records, channel and bearing given on the command line as a user would.
+    Measured: 13 of 23 located, 1 wrong place (IR021_1, at confidence >= 0.5), 9 called healthy, all
+    six ball faults among them: a 6203's 2 x BSF (3.99 shaft orders) and BSF sit on shaft harmonics."""
+    assert main(['evaluate', str(CWRU_FE), '--channel', 'FE', '--bearing', '6203', '--no-timing', '--json']) == 0
+    c = json.loads(capsys.readouterr().out)['counts']
+    assert c['fault_records'] == 23
+    assert c['correct_location'] >= 13
+    assert c['confidently_wrong'] <= 1
