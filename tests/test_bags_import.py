@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from bag_helpers import CWRU, check_rosbag2, cli, need_shared
-from bearing_twin.analysis.loaders import G_M_S2, load_signal
-from bearing_twin.bags.reader import open_bag, read_vibration
+from bearing_twin.io.recordings import G_M_S2, load_signal
+from bearing_twin.bags.reader import open_bag
+from bearing_twin.bags.vibration import read_vibration
 
 pytest.importorskip('rclpy')
 OR_RECORD = 'OR007@6_0.mat'

@@ -7,12 +7,13 @@ import pytest
 
 from bag_helpers import check_rosbag2, cli
 from bearing_twin.analysis.detector import diagnose
-from bearing_twin.analysis.loaders import load_signal
-from bearing_twin.bags.reader import open_bag, read_vibration
+from bearing_twin.io.recordings import load_signal
+from bearing_twin.bags.reader import open_bag
+from bearing_twin.bags.vibration import read_vibration
 from bearing_twin.bags.twin_bag import write_twin_bag
 from bearing_twin.model.config import load_config
 from bearing_twin.model.twin import Twin
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.topics import TOPICS
 
 pytest.importorskip('rclpy')
 DURATION_S = 2.0

@@ -17,7 +17,7 @@ from bearing_twin.cli.main import main  # noqa: E402
 from bearing_twin.model.bearing_geometry import bearing_by_designation, fault_frequencies  # noqa: E402
 from bearing_twin.model.config import load_config  # noqa: E402
 from bearing_twin.model.twin import Twin  # noqa: E402
-from bearing_twin.ros.messages import pointcloud_arrays, spectrum_message  # noqa: E402
+from bearing_twin.wire.messages import pointcloud_arrays, spectrum_message  # noqa: E402
 from bearing_twin.viz import entities as E  # noqa: E402
 from bearing_twin.viz import record_bag  # noqa: E402
 from bearing_twin.viz.readback import blueprint_layout, covered, read_rrd, scalars, tensor_values  # noqa: E402
@@ -130,7 +130,7 @@ def test_bag_with_recorded_verdicts_is_shown_as_recorded(tmp_path):
     """A bag recorded with an analysis node running: its verdicts and spectra, no second analysis."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from rclpy.serialization import serialize_message
-    from bearing_twin.ros.messages import chunk_messages
+    from bearing_twin.wire.messages import chunk_messages
     twin = Twin(load_config(scenario='healthy'))
     bag = tmp_path / 'recorded.mcap'
     values = {'verdict': 'unclear', 'confidence': '0.4', 'shaft_hz': '25', 'bearing': '6205',
@@ -194,7 +194,7 @@ def test_imported_cwru_recording_views_like_a_twin_bag(tmp_path):
 
 
 def test_bag_without_speed_is_analysed_at_the_given_rpm(tmp_path, capsys):
-    from bearing_twin.ros.messages import chunk_messages
+    from bearing_twin.wire.messages import chunk_messages
     twin = Twin(load_config(scenario='default'))
     bag = tmp_path / 'accel_only.mcap'
     with BagWriter(bag) as w:

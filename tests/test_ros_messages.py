@@ -6,9 +6,9 @@ import pytest
 
 pytest.importorskip('rclpy')
 
-from bearing_twin.ros.messages import (  # noqa: E402
+from bearing_twin.wire.messages import (  # noqa: E402
     chunk_messages, clock_message, ns_to_stamp, pointcloud_arrays, spectrum_message, stamp_to_ns)
-from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile  # noqa: E402
+from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile  # noqa: E402
 
 KEYS = ('accel_x', 'accel_y', 'disp_x', 'disp_y', 'speed', 'speed_setpoint', 'torque_em', 'torque_load',
         'torque_friction', 'current_a', 'current_b', 'current_c', 'power_in', 'power_out')

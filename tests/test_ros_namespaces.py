@@ -43,7 +43,7 @@ def test_realtime_false_runs_faster_than_real_time_and_publishes_clock(tmp_path)
 
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from bearing_twin.ros.messages import stamp_to_ns
+    from bearing_twin.wire.messages import stamp_to_ns
     w = RosWorld(tmp_path)
     follower = Node('sim_time_follower', context=w.context,
                     parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, True)])

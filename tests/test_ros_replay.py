@@ -27,8 +27,8 @@ def test_analysis_node_names_the_race_of_a_replayed_cwru_recording(tmp_path, nam
     if not (CWRU / name).is_file():
         pytest.skip(f'{CWRU / name} not present (../shared/data/cwru beside the repository)')
     from geometry_msgs.msg import TwistStamped
-    from bearing_twin.analysis.loaders import load_signal
-    from bearing_twin.ros.messages import ns_to_stamp, pointcloud_message
+    from bearing_twin.io.recordings import load_signal
+    from bearing_twin.wire.messages import ns_to_stamp, pointcloud_message
     rec = load_signal(CWRU / name)
     omega = 2 * math.pi * rec.shaft_hz
     params = {'bearing': '6205', 'vibration_field': 'accel', 'window_s': 1.0}

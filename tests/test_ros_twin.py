@@ -134,7 +134,7 @@ def test_non_finite_commands_are_ignored_and_reported(world):
 
 def test_stamps_are_contiguous_over_30_s(world):
     """No dropped, repeated or shifted sample: each chunk starts where the previous one ended."""
-    from bearing_twin.ros.messages import pointcloud_arrays, stamp_to_ns
+    from bearing_twin.wire.messages import pointcloud_arrays, stamp_to_ns
     w = world
     w.wait(lambda: len(w.vibration) >= 30 * 50, 60.0, '30 s of vibration')
     stamps = [stamp_to_ns(m.header.stamp) for m in w.vibration]

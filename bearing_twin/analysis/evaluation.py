@@ -13,7 +13,7 @@ import numpy as np
 
 from bearing_twin.errors import UserError
 from bearing_twin.analysis.detector import DetectorSettings, VERDICTS, diagnose
-from bearing_twin.analysis.loaders import load_signal
+from bearing_twin.io.recordings import load_signal
 from bearing_twin.model.bearing_geometry import bearing_by_designation
 
 CWRU_LABELS = {'inner': 'inner_race', 'outer': 'outer_race', 'ball': 'rolling_element', 'normal': 'healthy'}

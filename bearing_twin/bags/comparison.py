@@ -15,9 +15,10 @@ import numpy as np
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.indicators import FAULT_TYPES
-from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag, read_vibration
+from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag
+from bearing_twin.bags.vibration import read_vibration
 from bearing_twin.errors import UserError
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.topics import TOPICS
 
 CONSTANT_SPEED_FRACTION = 0.01   # recorded speed within +-1 %: drive the twin at a constant set-point
 DRIVE_CHUNK_S = 0.1

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
-from bearing_twin.analysis.loaders import G_M_S2, load_signal
+from bearing_twin.io.recordings import G_M_S2, load_signal
 from bearing_twin.bags.twin_bag import absolute
 from bearing_twin.bags.writer import BagWriter
 from bearing_twin.errors import UserError
-from bearing_twin.ros.messages import pointcloud_message
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.messages import pointcloud_message
+from bearing_twin.wire.topics import TOPICS
 
 FORMATS = ('.mat', '.csv', '.wav')
 IMPORT_FIELDS = (('t_offset', np.float64), ('accel', np.float32))
@@ -117,7 +117,7 @@ def import_to_bag(path, out, chunk_s=DEFAULT_CHUNK_S, **kw) -> dict:
     n = max(1, int(round(chunk_s * fs)))
     vib, spd = TOPICS['vibration'], TOPICS['speed']
     from geometry_msgs.msg import TwistStamped
-    from bearing_twin.ros.messages import ns_to_stamp
+    from bearing_twin.wire.messages import ns_to_stamp
     count = 0
     with BagWriter(out) as bag:
         bag.add_topic(absolute(vib.name), vib.type, [vib.qos])

@@ -225,11 +225,6 @@ def bag_metadata(path, name) -> dict:
 def deserialize(bag: Bag, raw: RawMessage):
     """The rclpy message of one raw message (needs rclpy and the message package)."""
     from rclpy.serialization import deserialize_message
-    from bearing_twin.ros.topics import msg_class
+    from bearing_twin.wire.topics import msg_class
     return deserialize_message(raw.data, msg_class(bag.topics[raw.topic].type))
 
-
-def read_vibration(path, channel=None, recover=False):
-    """The vibration of a bag as a bearing_twin.analysis.loaders.Recording (see bags.vibration)."""
-    from bearing_twin.bags.vibration import read_vibration as _read
-    return _read(path, channel=channel, recover=recover)

@@ -1,6 +1,6 @@
 """`bearing-twin simulate --out FILE.mcap`: the twin's topics straight into a bag, without DDS.
 
-The messages are exactly those the twin node publishes (bearing_twin.ros.messages.chunk_messages),
+The messages are exactly those the twin node publishes (bearing_twin.wire.messages.chunk_messages),
 with the QoS of the topic table, so analysing or replaying this bag is the same as recording the node.
 A message's log time is the simulated time at which its chunk is complete, i.e. when the node would
 publish it; header stamps carry the time of the chunk's first sample.
@@ -12,8 +12,8 @@ import numpy as np
 
 from bearing_twin.bags.writer import BagWriter
 from bearing_twin.errors import UserError
-from bearing_twin.ros.messages import chunk_messages
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.messages import chunk_messages
+from bearing_twin.wire.topics import TOPICS
 
 DEFAULT_CHUNK_S = 0.02   # one message per topic every 20 ms: 50 Hz, the twin node's publishing rate
 # the geometry the twin ran with, so that an analysis of the bag needs no --bearing

@@ -7,11 +7,11 @@ shortening the record.
 """
 import numpy as np
 
-from bearing_twin.analysis.loaders import Recording
+from bearing_twin.io.recordings import Recording
 from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag
 from bearing_twin.errors import UserError
-from bearing_twin.ros.messages import pointcloud_arrays, stamp_to_ns
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.messages import pointcloud_arrays, stamp_to_ns
+from bearing_twin.wire.topics import TOPICS
 
 DEFAULT_AXIS = 'accel_y'
 

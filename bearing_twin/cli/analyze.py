@@ -25,7 +25,7 @@ def add_arguments(p):
 def run(args):
     from dataclasses import replace
     from bearing_twin.analysis.detector import DetectorSettings, diagnose
-    from bearing_twin.analysis.loaders import load_signal
+    from bearing_twin.io.recordings import load_signal
     from bearing_twin.model.bearing_geometry import BearingGeometry, bearing_by_designation, parse_geometry
 
     rec = load_signal(args.input, channel=args.channel, fs=args.fs, rpm=args.rpm)

@@ -97,8 +97,8 @@ def run(args) -> int:
     import math
     from bearing_twin.cli.demo import (check_running, set_twin_faults, stack_domain_and_log, start_stack,
                                        values_of)
-    from bearing_twin.ros.messages import stamp_to_ns
-    from bearing_twin.ros.node_params import parse_faults
+    from bearing_twin.wire.messages import stamp_to_ns
+    from bearing_twin.model.faults import Fault
 
     if not 10.0 <= args.duration <= 7200.0:
         raise UserError(f'--duration {args.duration}: must be in [10, 7200] s')
@@ -110,7 +110,7 @@ def run(args) -> int:
         raise UserError(f'--chunk-period {args.chunk_period}: must be in [0.001, 1] s')
     if not -20 <= args.twin_nice <= 19:
         raise UserError(f'--twin-nice {args.twin_nice}: must be in [-20, 19]')
-    location = parse_faults([args.fault])[0].location
+    location = Fault.parse(args.fault).location
     domain, log_path = stack_domain_and_log(args.domain_id, 'bench')
     print(f'bench-realtime: {args.duration:g} s, fault toggled every {args.cycle / 2:g} s at '
           f'{args.speed_rpm:g} rpm (ROS_DOMAIN_ID={domain}, logs {log_path})', flush=True)

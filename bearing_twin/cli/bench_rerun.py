@@ -43,7 +43,7 @@ class DiagnosticsProbe:
         import rclpy
         from rclpy.node import Node
         from diagnostic_msgs.msg import DiagnosticArray
-        from bearing_twin.ros.topics import qos_profile
+        from bearing_twin.wire.topics import qos_profile
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)

@@ -46,14 +46,14 @@ def values_of(status):
 
 def check_args(args):
     from bearing_twin.model.config import scenario_names
-    from bearing_twin.ros.node_params import parse_faults
+    from bearing_twin.model.faults import Fault
     if not 5.0 <= args.duration <= 3600.0:
         raise UserError(f'--duration {args.duration}: must be in [5, 3600] s')
     if not 1.0 <= args.fault_at < args.duration - 2.0:
         raise UserError(f'--fault-at {args.fault_at}: must be in [1, duration - 2) s')
     if args.scenario not in scenario_names():
         raise UserError(f'--scenario {args.scenario!r}: unknown; known: {", ".join(scenario_names())}')
-    parse_faults([args.fault])
+    Fault.parse(args.fault)
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UserError(f'--domain-id {args.domain_id}: must be in [0, 232]')
     out = Path(args.out)
@@ -117,9 +117,9 @@ def start_stack(domain_id, log_path, twin_params, analysis_params, twin_nice=0):
 
 def run(args) -> int:
     check_args(args)
-    from bearing_twin.ros.node_params import parse_faults
+    from bearing_twin.model.faults import Fault
 
-    fault_location = parse_faults([args.fault])[0].location
+    fault_location = Fault.parse(args.fault).location
     domain, log_path = stack_domain_and_log(args.domain_id, 'demo')
     print(f'demo: twin_node + analysis_node (ROS_DOMAIN_ID={domain}, logs {log_path}); scenario '
           f'{args.scenario}; at {args.fault_at:g} s: faults := [{args.fault!r}]', flush=True)

@@ -94,6 +94,41 @@ class Fault:
         except UserError as exc:
             raise UserError(f'{where}: {exc}') from None
 
+    @classmethod
+    def parse(cls, text: str, index: int = 0):
+        """One fault string -> Fault, the form of a scenario's ``faults:`` entry with edge units in the key:
+        ``'outer_race'``, ``'inner_race triangular length_mm=0.5 angle_deg=90'``,
+        ``'rolling_element parabolic length_mm=1 element_index=2'``. Not checked against a bearing yet
+        (the twin does that)."""
+        tokens = str(text).replace(',', ' ').split()
+        if not tokens:
+            raise UserError(f'faults[{index}]: empty fault string')
+        item = {}
+        for tok in tokens:
+            if '=' in tok:
+                key, _, value = tok.partition('=')
+                if key in ('location', 'shape'):
+                    item[key] = value
+                    continue
+                try:
+                    item[key] = int(value) if key == 'element_index' else float(value)
+                except ValueError:
+                    raise UserError(f'faults[{index}]: {key}={value!r} is not a number') from None
+            elif tok in LOCATIONS:
+                item['location'] = tok
+            elif tok in SHAPES:
+                item['shape'] = tok
+            else:
+                raise UserError(f'faults[{index}]: {tok!r} is neither a location ({", ".join(LOCATIONS)}), '
+                                f'a shape ({", ".join(SHAPES)}) nor key=value')
+        return cls.from_config(item, index)
+
+    def __str__(self):
+        """The fault string that :meth:`parse` reads back."""
+        c = self.to_config()
+        extra = ''.join(f' {k}={c[k]:g}' for k in ('depth_mm', 'element_index') if k in c)
+        return f'{c["location"]} {c["shape"]} length_mm={c["length_mm"]:g} angle_deg={c["angle_deg"]:g}{extra}'
+
     def to_config(self):
         out = {'location': self.location, 'shape': self.shape, 'length_mm': self.length_m * 1e3,
                'angle_deg': math.degrees(self.angle_rad)}

@@ -21,8 +21,8 @@ from sensor_msgs.msg import PointCloud2
 from bearing_twin.errors import UserError
 from bearing_twin.ros import node_params
 from bearing_twin.ros.launch import run_node
-from bearing_twin.ros.messages import ns_to_stamp, pointcloud_arrays, spectrum_message, stamp_to_ns
-from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
+from bearing_twin.wire.messages import ns_to_stamp, pointcloud_arrays, spectrum_message, stamp_to_ns
+from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 
 LEVELS = {'healthy': DiagnosticStatus.OK, 'unclear': DiagnosticStatus.WARN}
 FAULT_LEVEL = DiagnosticStatus.ERROR

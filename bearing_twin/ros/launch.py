@@ -191,12 +191,12 @@ class Monitor:
 
     @staticmethod
     def _name(key, namespace):
-        from bearing_twin.ros.topics import TOPICS
+        from bearing_twin.wire.topics import TOPICS
         name = TOPICS[key].name
         return name if name.startswith('/') else f'{namespace.rstrip("/")}/{name}'
 
     def subscribe(self, key, callback, namespace=''):
-        from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
+        from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
         return self.node.create_subscription(msg_class(TOPICS[key].type), self._name(key, namespace),
                                              callback, qos_profile(key))
 
@@ -207,7 +207,7 @@ class Monitor:
         return box
 
     def publisher(self, key, namespace=''):
-        from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
+        from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
         return self.node.create_publisher(msg_class(TOPICS[key].type), self._name(key, namespace),
                                           qos_profile(key))
 

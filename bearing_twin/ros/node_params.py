@@ -4,9 +4,8 @@ The model configuration (scenario, file, dotted overrides, seed) is read once at
 afterwards; what the issue lets change at run time (faults, speed set-point, load) is validated by the
 model itself in the node's parameter callback, so a refused value carries the model's reason.
 
-Fault strings, one per fault (the form of a scenario file's ``faults:`` entries, edge units in the key):
-``'outer_race'``, ``'inner_race triangular length_mm=0.5 angle_deg=90'``,
-``'rolling_element parabolic length_mm=1 element_index=2'``; an empty list (or ``''``) means healthy.
+Faults are a string array, one string per fault as ``Fault.parse`` reads it; an empty list (or ``''``)
+means healthy.
 """
 from dataclasses import dataclass, field, fields
 import math
@@ -29,33 +28,6 @@ def _rw(description, **kw):
 
 # ---------------------------------------------------------------- faults as strings
 
-def parse_fault(text: str, index: int = 0):
-    """One fault string -> Fault (validated against nothing yet; the twin checks it fits the bearing)."""
-    from bearing_twin.model.faults import Fault, LOCATIONS, SHAPES
-    tokens = str(text).replace(',', ' ').split()
-    if not tokens:
-        raise UserError(f'faults[{index}]: empty fault string')
-    item = {}
-    for tok in tokens:
-        if '=' in tok:
-            key, _, value = tok.partition('=')
-            if key in ('location', 'shape'):
-                item[key] = value
-                continue
-            try:
-                item[key] = int(value) if key == 'element_index' else float(value)
-            except ValueError:
-                raise UserError(f'faults[{index}]: {key}={value!r} is not a number') from None
-        elif tok in LOCATIONS:
-            item['location'] = tok
-        elif tok in SHAPES:
-            item['shape'] = tok
-        else:
-            raise UserError(f'faults[{index}]: {tok!r} is neither a location ({", ".join(LOCATIONS)}), '
-                            f'a shape ({", ".join(SHAPES)}) nor key=value')
-    return Fault.from_config(item, index)
-
-
 def parse_faults(value) -> list:
     """A ROS parameter value (string array, one string, or an empty array of any type) -> [Fault]."""
     if value is None or value == '' or (isinstance(value, (list, tuple)) and len(value) == 0):
@@ -64,13 +36,8 @@ def parse_faults(value) -> list:
         value = [value]
     if not all(isinstance(v, str) for v in value):
         raise UserError('faults: expected a list of strings such as "outer_race parabolic length_mm=1"')
-    return [parse_fault(v, i) for i, v in enumerate(value) if v.strip()]
-
-
-def format_fault(f) -> str:
-    c = f.to_config()
-    extra = ''.join(f' {k}={c[k]:g}' for k in ('depth_mm', 'element_index') if k in c)
-    return f'{c["location"]} {c["shape"]} length_mm={c["length_mm"]:g} angle_deg={c["angle_deg"]:g}{extra}'
+    from bearing_twin.model.faults import Fault
+    return [Fault.parse(v, i) for i, v in enumerate(value) if v.strip()]
 
 
 def finite(name, value, lo=-math.inf, hi=math.inf):

@@ -64,7 +64,7 @@ def parse_args(argv):
 
 class Player:
     def __init__(self, node, bag, topics, clock, clock_hz, stop):
-        from bearing_twin.ros.topics import msg_class
+        from bearing_twin.wire.topics import msg_class
         self.node, self.bag, self.stop = node, bag, stop
         names = sorted(bag.topics) if not topics else [node.resolve_topic_name(t) for t in topics]
         missing = [t for t in names if t not in bag.topics]
@@ -93,7 +93,7 @@ class Player:
 
     def _clock(self, bag_ns):
         from rosgraph_msgs.msg import Clock
-        from bearing_twin.ros.messages import ns_to_stamp
+        from bearing_twin.wire.messages import ns_to_stamp
         self.clock_pub.publish(Clock(clock=ns_to_stamp(bag_ns)))
 
     def play_once(self, rate, start_s):

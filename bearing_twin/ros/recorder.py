@@ -92,7 +92,7 @@ class Recorder:
 
     def subscribe(self, topic, type_name, infos):
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-        from bearing_twin.ros.topics import msg_class
+        from bearing_twin.wire.topics import msg_class
         try:
             cls = msg_class(type_name)
             self.writer.add_topic(topic, type_name, [profile_dict(i.qos_profile) for i in infos])

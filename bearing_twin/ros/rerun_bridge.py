@@ -23,8 +23,8 @@ from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from bearing_twin.errors import UserError
-from bearing_twin.ros.messages import ns_to_stamp, pointcloud_arrays, stamp_to_ns
-from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
+from bearing_twin.wire.messages import ns_to_stamp, pointcloud_arrays, stamp_to_ns
+from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 from bearing_twin.viz.logger import TwinLogger
 from bearing_twin.viz.markers import DEFAULT_BEARING, geometry
 from bearing_twin.viz.sinks import DEFAULT_CONNECT, open_recording

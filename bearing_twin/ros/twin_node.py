@@ -20,8 +20,8 @@ from std_msgs.msg import Float64
 from bearing_twin.errors import UserError
 from bearing_twin.ros import node_params
 from bearing_twin.ros.launch import run_node
-from bearing_twin.ros.messages import chunk_messages, clock_message, ns_to_stamp
-from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
+from bearing_twin.wire.messages import chunk_messages, clock_message, ns_to_stamp
+from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 
@@ -105,7 +105,7 @@ class TwinNode(Node):
         self.get_logger().info(
             f'{self._n} samples per chunk at {fs:g} Hz ({self._chunk_s * 1e3:g} ms), '
             f'{"real time" if self._s.realtime else "as fast as possible, /clock"}, '
-            f'faults: {", ".join(map(node_params.format_fault, self._s.faults)) or "none"}')
+            f'faults: {", ".join(map(str, self._s.faults)) or "none"}')
 
     # ------------------------------------------------------------ set-up
 
@@ -115,7 +115,7 @@ class TwinNode(Node):
         self._faults = list(s.faults)
         # the parameters show what the twin runs with (the configuration's values where none was given)
         self.set_parameters([
-            Parameter('faults', Parameter.Type.STRING_ARRAY, [node_params.format_fault(f) for f in s.faults]),
+            Parameter('faults', Parameter.Type.STRING_ARRAY, [str(f) for f in s.faults]),
             Parameter('speed_setpoint_rad_s', Parameter.Type.DOUBLE, float(s.config.speed_setpoint_rad_s)),
             Parameter('load_torque_n_m', Parameter.Type.DOUBLE, float(s.config.load_torque_n_m))])
 
@@ -215,7 +215,7 @@ class TwinNode(Node):
                     self._faults = faults
                     undo.append(lambda old=old: (self._twin.set_faults(old), setattr(self, '_faults', old)))
                     self.get_logger().info(
-                        f'faults: {", ".join(map(node_params.format_fault, faults)) or "none"}')
+                        f'faults: {", ".join(map(str, faults)) or "none"}')
                 elif p.name in ('speed_setpoint_rad_s', 'load_torque_n_m'):
                     if p.type_ not in (Parameter.Type.DOUBLE, Parameter.Type.INTEGER):
                         raise UserError(f'{p.name}: expected a number, got {p.type_.name.lower()}')
@@ -265,7 +265,7 @@ class TwinNode(Node):
             'ignored_commands': self._ignored_commands, 'refused_commands': self._refused_commands,
             'speed_setpoint_rad_s': self.get_parameter('speed_setpoint_rad_s').value,
             'load_torque_n_m': self.get_parameter('load_torque_n_m').value,
-            'faults': '; '.join(map(node_params.format_fault, self._faults)) or 'none',
+            'faults': '; '.join(map(str, self._faults)) or 'none',
             'stamp0_ns': self._stamp0_ns,
         }
         status = DiagnosticStatus(

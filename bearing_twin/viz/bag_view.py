@@ -14,8 +14,8 @@ from pathlib import Path
 from bearing_twin.bags.reader import deserialize, open_bag
 from bearing_twin.bags.vibration import vibration_axis
 from bearing_twin.errors import UserError
-from bearing_twin.ros.messages import pointcloud_arrays, stamp_to_ns
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.messages import pointcloud_arrays, stamp_to_ns
+from bearing_twin.wire.topics import TOPICS
 from bearing_twin.viz.bag_analysis import analyse_blocks
 from bearing_twin.viz.logger import TwinLogger
 from bearing_twin.viz.markers import DEFAULT_BEARING, geometry

@@ -232,13 +232,10 @@ def _read_npz(path, channel, fs, shaft_hz):
 
 
 def _read_mcap(path, channel, fs, shaft_hz):
-    try:
-        from bearing_twin.bags.reader import read_vibration
-    except ImportError:
-        raise UserError(f'{path}: reading .mcap bags needs bearing_twin.bags.reader, which is not '
-                        'installed in this checkout') from None
+    # A bag is decoded by bags/ (it needs the ROS message packages); imported here, at call time, so
+    # that reading the other formats, and the analysis on top of them, never loads ROS.
+    from bearing_twin.bags.vibration import read_vibration
     rec = read_vibration(path)
-    src = dict(getattr(rec, 'source', {}) or {})
     rate = float(fs or rec.fs_hz)
-    return Recording(np.asarray(rec.signal, dtype=float), rate, shaft_hz or rec.shaft_hz, src,
-                     speed_rad_s=getattr(rec, 'speed_rad_s', None))
+    return Recording(np.asarray(rec.signal, dtype=float), rate, shaft_hz or rec.shaft_hz, dict(rec.source),
+                     speed_rad_s=rec.speed_rad_s)
