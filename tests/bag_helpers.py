@@ -59,7 +59,8 @@ def wait_for_text(path, text, proc=None, timeout=20.0):
         if proc is not None and proc.poll() is not None:
             break
         time.sleep(0.02)
-    raise AssertionError(f'{text!r} not in {path} after {timeout} s:\n' + Path(path).read_text(errors='replace'))
+    raise AssertionError(f'{text!r} not in {path} after {timeout} s:\n'
+                         + Path(path).read_text(errors='replace'))
 
 
 def finish(proc, timeout=30.0):

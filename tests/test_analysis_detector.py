@@ -35,7 +35,8 @@ def test_a_ball_fault_is_found_by_its_cage_modulation_when_its_2bsf_lines_are_lo
     """Impacts so irregular (interval jitter 45 % of a period) that no 2 x BSF line stands out, but
     modulated at the cage frequency as the ball crosses the load zone: FTF and its harmonics decide.
     The same jitter on race faults leaves no cage line (every ball meets an outer-race spall alike)."""
-    s = impulse_train_signal(FS, 2.0, G, 25.0, 'rolling_element', amplitude=8.0, slip_fraction=0.45, seed=seed)
+    s = impulse_train_signal(FS, 2.0, G, 25.0, 'rolling_element', amplitude=8.0, slip_fraction=0.45,
+                             seed=seed)
     d = diagnose(s.signal, FS, 25.0, G)
     ev = d.indicators['rolling_element']
     assert ev['harmonics_db_over_floor'][0] < DetectorSettings().line_db
@@ -85,7 +86,8 @@ def test_weak_fault_in_noise_is_not_confidently_wrong():
 
 
 def test_order_tracking_rescues_a_speed_ramp():
-    prof = lambda t: 20.0 + 10.0 * t
+    def prof(t):
+        return 20.0 + 10.0 * t
     s = impulse_train_signal(FS, 2.0, G, None, 'outer_race', amplitude=8.0, speed_profile=prof, seed=1)
     speed = 2 * np.pi * (20.0 + 10.0 * np.arange(s.signal.size) / FS)
     assert diagnose(s.signal, FS, s.shaft_hz, G).verdict != 'outer_race'

@@ -58,7 +58,8 @@ def test_another_machines_comb_is_refused_by_the_envelope():
 
 
 def test_order_tracked_records_keep_their_measured_speed():
-    prof = lambda t: SHAFT * (1 + 0.05 * t)
+    def prof(t):
+        return SHAFT * (1 + 0.05 * t)
     s = _outer(SHAFT_COMB, speed_profile=prof)
     n = s.signal.size
     w = 2 * np.pi * np.array([prof(i / FS) for i in range(n)])

@@ -77,7 +77,8 @@ def test_squared_envelope_spectrum_peaks_at_the_impact_rate():
 
 
 def test_angular_resampling_sharpens_a_line_under_a_speed_ramp():
-    prof = lambda t: 20.0 + 10.0 * t      # 20 -> 40 Hz in 2 s
+    def prof(t):
+        return 20.0 + 10.0 * t      # 20 -> 40 Hz in 2 s
     s = impulse_train_signal(FS, 2.0, G, None, 'outer_race', amplitude=8.0, speed_profile=prof, seed=3,
                              tones=())
     speed = 2 * np.pi * (20.0 + 10.0 * np.arange(s.signal.size) / FS)

@@ -79,7 +79,8 @@ def test_truncated_bag_is_refused_then_recovered(tmp_path):
     assert bag.recovery.lost_bytes > 0 and bag.recovery.complete_chunks > 0
 
 
-@pytest.mark.parametrize('content, match', [(b'', 'empty file'), (b'PK\x03\x04 not a bag' * 10, 'not an MCAP'),
+@pytest.mark.parametrize('content, match', [(b'', 'empty file'),
+                                            (b'PK\x03\x04 not a bag' * 10, 'not an MCAP'),
                                             (b'\x89MCAP0\r\n', 'truncated')])
 def test_bad_files(tmp_path, content, match):
     p = tmp_path / 'bad.mcap'

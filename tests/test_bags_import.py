@@ -68,7 +68,8 @@ def test_import_csv_speed_column_and_units_in_name(tmp_path):
     rpm = np.linspace(1200, 1500, n)
     src = _write_csv(tmp_path / 'run.csv', ['accel_m_s2', 'speed_rpm'], zip(x, rpm))
     out = tmp_path / 'run.mcap'
-    code, _, err = cli('import', src, '--out', out, '--fs', fs, '--speed-column', 'speed_rpm', '--chunk-s', 0.05)
+    code, _, err = cli('import', src, '--out', out, '--fs', fs, '--speed-column', 'speed_rpm',
+                       '--chunk-s', 0.05)
     assert code == 0, err
     assert 'assuming' not in err
     rec = read_vibration(out)
@@ -143,7 +144,8 @@ def test_compare_cwru_outer_race_shows_bpfo_in_both(tmp_path):
     assert res['recorded']['verdict'] == res['twin']['verdict'] == 'outer_race'
 
 
-@pytest.mark.parametrize('content, match', [(b'', 'empty file'), (b'not a bag at all' * 4, 'not an MCAP bag')])
+@pytest.mark.parametrize('content, match', [(b'', 'empty file'),
+                                            (b'not a bag at all' * 4, 'not an MCAP bag')])
 def test_compare_and_analyze_refuse_bad_bags(tmp_path, content, match):
     p = tmp_path / 'bad.mcap'
     p.write_bytes(content)

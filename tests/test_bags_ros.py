@@ -71,7 +71,8 @@ def test_record_play_round_trip(tmp_path, source_bag):
         tb = (np.array([m.log_time_ns for m in mb]) - mb[0].log_time_ns) / 1e9
         d = tb - ta
         err = np.abs(d - np.median(d))   # a late first message must not shift every other one
-        assert np.percentile(err, 90) < 0.020 and err.max() < 0.250, (topic, np.percentile(err, 90), err.max())
+        p90 = np.percentile(err, 90)
+        assert p90 < 0.020 and err.max() < 0.250, (topic, p90, err.max())
         # the player offered the QoS stored in the source bag; the recorder stored what was offered
         # (discovery carries reliability and durability, not the history depth)
         for k in ('reliability', 'durability'):

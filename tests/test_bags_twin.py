@@ -48,7 +48,8 @@ def test_round_trip_signal_equals_the_twin_output(twin_bag):
     assert rec.fs_hz == twin.sample_rate_hz
     assert rec.source['gaps'] == 0 and rec.source['channel'] == 'accel_y'
     # float32 on the wire: equal to the model's float64 output within float32 rounding
-    np.testing.assert_allclose(rec.signal, out['accel_y'], rtol=1e-6, atol=1e-6 * np.abs(out['accel_y']).max())
+    np.testing.assert_allclose(rec.signal, out['accel_y'], rtol=1e-6,
+                               atol=1e-6 * np.abs(out['accel_y']).max())
     assert rec.shaft_hz == pytest.approx(np.mean(out['speed']) / (2 * math.pi), rel=1e-3)
     # the analysis loader dispatches .mcap here, and the verdict is that of the raw arrays
     loaded = load_signal(path)

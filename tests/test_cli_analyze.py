@@ -46,7 +46,8 @@ def test_npz_from_simulate(tmp_path, capsys, outer):
     assert d['verdict'] == 'outer_race'
     assert d['shaft_hz'] == pytest.approx(SHAFT)
     assert d['source']['channel'] == 'accel_y' and d['source']['fs_hz'] == FS
-    for key in ('confidence', 'fault_frequencies_hz', 'band_hz', 'indicators', 'velocity_rms_mm_s', 'iso_zone'):
+    for key in ('confidence', 'fault_frequencies_hz', 'band_hz', 'indicators', 'velocity_rms_mm_s',
+                'iso_zone'):
         assert key in d
 
 
@@ -76,7 +77,8 @@ def test_wav_needs_rpm_and_reads_its_rate(tmp_path, capsys, outer):
 def test_mat_in_cwru_layout(tmp_path, capsys, outer):
     p = tmp_path / 'X999.mat'
     scipy.io.savemat(p, {'X999_DE_time': (outer.signal / 9.80665)[:, None],
-                         'X999_FE_time': np.zeros((outer.signal.size, 1)), 'X999RPM': np.array([[SHAFT * 60]])})
+                         'X999_FE_time': np.zeros((outer.signal.size, 1)),
+                         'X999RPM': np.array([[SHAFT * 60]])})
     d = _json(capsys, p, '--fs', FS)
     assert d['verdict'] == 'outer_race' and d['source']['channel'] == 'X999_DE_time'
     rc, out, _ = _run(capsys, p, '--fs', FS)
@@ -127,8 +129,8 @@ def _bad(tmp_path, outer):
     return cases
 
 
-@pytest.mark.parametrize('case', ['missing file', 'no usable channel', 'unknown sampling rate', 'truncated file',
-                                  'too short', 'bad geometry', 'unknown type'])
+@pytest.mark.parametrize('case', ['missing file', 'no usable channel', 'unknown sampling rate',
+                                  'truncated file', 'too short', 'bad geometry', 'unknown type'])
 def test_bad_input_gives_one_line_and_exit_2(tmp_path, capsys, outer, case):
     argv, text = _bad(tmp_path, outer)[case]
     rc, out, err = _run(capsys, *argv)

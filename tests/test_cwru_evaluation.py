@@ -10,7 +10,8 @@ CWRU = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru'
 pytestmark = pytest.mark.skipif(not (CWRU / 'catalog.csv').is_file(),
                                 reason=f'CWRU development subset not found at {CWRU}')
 
-# The 50 ms per 1 s of 50 kHz target is a speed figure: `bearing-twin evaluate-cwru` prints it (no timed test).
+# The 50 ms per 1 s of 50 kHz target is a speed figure: `bearing-twin evaluate-cwru` prints it
+# (no timed test).
 # Measured with the settings of DetectorSettings() (docs/analysis.md): a floor against regressions.
 MEASURED_CORRECT = 24
 
@@ -43,8 +44,8 @@ def test_no_regression_of_located_records(evaluation):
     assert evaluation.counts()['correct_location'] >= MEASURED_CORRECT
 
 
-@pytest.mark.xfail(strict=True, reason='issue 3 target not reached: 24 of 30 located; the 6 missed records show no '
-                   'signature of their label (docs/analysis.md)')
+@pytest.mark.xfail(strict=True, reason='target of 26 not reached: 24 of 30 located; the 6 missed records '
+                   'show no signature of their label (docs/analysis.md)')
 def test_target_26_of_30_located(evaluation):
     assert evaluation.counts()['correct_location'] >= 26
 
@@ -75,7 +76,8 @@ def test_a_nameplate_speed_2_percent_high_still_gives_the_verdicts(records):
     puts it back, so the located count and the false-alarm count hold (22-24 located and at most one
     confidently wrong for errors from -2.5 % to +2.5 %; 11-16 located with 4-9 confidently wrong at
     -0.4..-0.6 % before the speed was read from the record)."""
-    _assert_holds(evaluate([(n, s, fs, shaft * 1.02, g, l) for n, s, fs, shaft, g, l in records]).counts())
+    fast = [(n, s, fs, shaft * 1.02, g, label) for n, s, fs, shaft, g, label in records]
+    _assert_holds(evaluate(fast).counts())
 
 
 def test_evaluate_cwru_command_with_a_speed_2_percent_low(capsys):

@@ -82,7 +82,8 @@ def test_layout_and_manifest_labels_match_the_configuration(reference):
         ff = fault_frequencies(cfg.geometry, row['shaft_hz'])
         assert row['bpfo_hz'] == ff['bpfo'] and row['bpfi_hz'] == ff['bpfi']
         assert row['bsf_hz'] == ff['bsf'] and row['ftf_hz'] == ff['ftf']
-        expect = {'outer_race': ff['bpfo'], 'inner_race': ff['bpfi'], 'rolling_element': 2 * ff['bsf']}.get(loc)
+        expect = {'outer_race': ff['bpfo'], 'inner_race': ff['bpfi'],
+                  'rolling_element': 2 * ff['bsf']}.get(loc)
         assert row['fault_frequency_hz'] == expect
         assert row['start_sample'] == 2500 + 5000 * row['segment_index']
         assert row['stop_sample'] - row['start_sample'] == 5000
@@ -94,7 +95,8 @@ def test_a_single_run_regenerates_alone_with_the_same_numbers(reference, tmp_pat
     spec_file = d.parent / 'spec.yaml'
     assert main(['dataset', str(spec_file), '--out', str(tmp_path / 'one'), '--only', '2']) == 0
     capsys.readouterr()
-    assert filecmp.cmp(d / 'signals/run_000002.parquet', tmp_path / 'one/signals/run_000002.parquet', shallow=False)
+    assert filecmp.cmp(d / 'signals/run_000002.parquet', tmp_path / 'one/signals/run_000002.parquet',
+                       shallow=False)
     assert len(list((tmp_path / 'one/signals').iterdir())) == 1
     # and without the dataset code: the scenario stored in the file rebuilds the twin exactly
     table = pq.read_table(d / 'signals/run_000002.parquet')
@@ -120,13 +122,15 @@ def test_resume_after_a_killed_sweep(reference, tmp_path, capsys):
     spec, d = reference
     out = tmp_path / 'resumed'
     env = dict(os.environ, PYTHONUNBUFFERED='1')
-    p = subprocess.Popen([sys.executable, '-m', 'bearing_twin.cli.main', 'dataset', str(d.parent / 'spec.yaml'),
-                          '--out', str(out), '--workers', '1'], stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL, env=env, start_new_session=True)
+    p = subprocess.Popen([sys.executable, '-m', 'bearing_twin.cli.main', 'dataset',
+                          str(d.parent / 'spec.yaml'), '--out', str(out), '--workers', '1'],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                         start_new_session=True)
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and p.poll() is None:
-            if (out / 'signals').is_dir() and any(f.suffix == '.parquet' for f in (out / 'signals').iterdir()):
+            signals = out / 'signals'
+            if signals.is_dir() and any(f.suffix == '.parquet' for f in signals.iterdir()):
                 break
             time.sleep(0.005)
         os.killpg(p.pid, signal.SIGKILL)          # power cut: no clean-up of any kind

@@ -46,7 +46,8 @@ def test_seeds_derive_from_spec_seed_and_index_only():
     assert [r['values'] for r in b.runs[:5]] == [r['values'] for r in a.runs]
     assert [r['seed'] for r in b.runs[:5]] == seeds
     assert all(0 <= r['values']['fault.angle_deg'] <= 360 for r in b.runs)
-    c = parse_spec({'seed': 8, 'duration_s': 0.3, 'repeats': 5, 'axes': {'fault.angle_deg': {'uniform': [0, 360]}}})
+    c = parse_spec({'seed': 8, 'duration_s': 0.3, 'repeats': 5,
+                    'axes': {'fault.angle_deg': {'uniform': [0, 360]}}})
     assert [r['seed'] for r in c.runs] != seeds
     assert a.fingerprint != c.fingerprint
 
@@ -79,7 +80,8 @@ def test_several_faults_and_parameter_sets():
 def test_yaml_exponent_numbers_are_numbers(tmp_path):
     # PyYAML reads 5e-4 (no sign in the exponent) as text; the spec treats it as the number it means
     p = tmp_path / 's.yaml'
-    p.write_text('duration_s: 0.3\naxes:\n  sensor.noise_density_m_s2_per_sqrt_hz: {log_uniform: [1e-4, 1e-3]}\n')
+    p.write_text('duration_s: 0.3\naxes:\n'
+                 '  sensor.noise_density_m_s2_per_sqrt_hz: {log_uniform: [1e-4, 1e-3]}\n')
     r = load_spec(p).runs[0]
     assert 1e-4 <= r['scenario']['sensor']['noise_density_m_s2_per_sqrt_hz'] <= 1e-3
 
@@ -103,7 +105,8 @@ def test_segments_cut_the_run():
     ({'repeats': 0}, 'sweep empty'),
     ({'axes': {'fault.length_mm': {'uniform': [2, 1]}}}, 'needs low < high'),
     ({'axes': {'fault.length_mm': {'from': 0.1}}}, 'needs both from and to'),
-    ({'axes': {'fault.length_mm': [0.5, 7.0]}}, 'run 1 (fault.length_mm=7.0): fault.length_m=0.007: a spall must be shorter'),
+    ({'axes': {'fault.length_mm': [0.5, 7.0]}},
+     'run 1 (fault.length_mm=7.0): fault.length_m=0.007: a spall must be shorter'),
     ({'axes': {'fault.location': ['outer_race', 'cage']}}, "run 1 (fault.location='cage')"),
     ({'axes': {'operating.speed_setpoint_rpm': [1500, 9000]}}, 'speed_setpoint_rpm=9000'),
     ({'axes': {'bearing': ['6203_paper', '9999']}}, "unknown bearings parameter set '9999'"),
@@ -150,8 +153,9 @@ def test_unreachable_scheduler_is_refused_in_one_line(tmp_path):
     good = tmp_path / 'good.yaml'
     good.write_text('duration_s: 0.3\n')
     out = tmp_path / 'out'
-    p = subprocess.run([sys.executable, '-m', 'bearing_twin.cli.main', 'dataset', str(good), '--out', str(out),
-                        '--scheduler', 'tcp://127.0.0.1:9'], capture_output=True, text=True, timeout=60)
+    p = subprocess.run([sys.executable, '-m', 'bearing_twin.cli.main', 'dataset', str(good),
+                        '--out', str(out), '--scheduler', 'tcp://127.0.0.1:9'],
+                       capture_output=True, text=True, timeout=60)
     assert p.returncode == 2
     assert p.stderr.strip().splitlines() == [
         'bearing-twin dataset: error: --scheduler tcp://127.0.0.1:9: cannot reach a dask scheduler there '

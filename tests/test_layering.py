@@ -1,4 +1,5 @@
-"""The package's import arrows run one way: model, analysis and io load no ROS; bags and wire know no nodes."""
+"""The package's import arrows run one way: model, analysis and io load no ROS; bags and wire know no
+nodes."""
 import ast
 import subprocess
 import sys

@@ -24,8 +24,10 @@ def test_str_is_read_back_by_parse(fault):
     assert back.length_m == pytest.approx(fault.length_m, rel=1e-5)
 
 
-@pytest.mark.parametrize('text, says', [('', 'empty fault string'), ('outer_race length_mm=x', 'not a number'),
-                                        ('sideways', 'neither a location'), ('outer_race length_mm=200', 'length_mm')])
+@pytest.mark.parametrize('text, says', [('', 'empty fault string'),
+                                        ('outer_race length_mm=x', 'not a number'),
+                                        ('sideways', 'neither a location'),
+                                        ('outer_race length_mm=200', 'length_mm')])
 def test_bad_strings_raise_one_line(text, says):
     with pytest.raises(UserError, match=says):
         Fault.parse(text, 3)

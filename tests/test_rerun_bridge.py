@@ -40,11 +40,13 @@ def test_bridge_keeps_up_with_the_real_time_twin_for_30_s(tmp_path, monkeypatch)
     # the recording holds exactly what the bridge logged, 1000 samples per chunk, and the analysis
     rrd = read_rrd(f['rrd'], with_values=False)
     n = int(done['vibration_messages'])
-    assert rrd[E.ACCEL.path].rows == rrd[E.DISP.path].rows == int(done['vibration_samples_logged']) == 1000 * n
+    assert (rrd[E.ACCEL.path].rows == rrd[E.DISP.path].rows == int(done['vibration_samples_logged'])
+            == 1000 * n)
     # motor/signals: 100 samples per chunk, none lost in between; the two topics are matched by discovery
     # and taken at Ctrl-C independently, so their first and last chunks may differ, by well under 1 s
     assert int(done['signals_gaps']) == 0
-    assert rrd[E.SPEED.path].rows == int(done['signals_samples_logged']) == 100 * int(done['signals_messages'])
+    assert (rrd[E.SPEED.path].rows == int(done['signals_samples_logged'])
+            == 100 * int(done['signals_messages']))
     for edge in ('first', 'end'):
         skew_s = (int(done[f'signals_{edge}_ns']) - int(done[f'vibration_{edge}_ns'])) * 1e-9
         assert abs(skew_s) < 1.0, (edge, skew_s)

@@ -97,7 +97,7 @@ def test_outer_race_bag_shows_bpfo_in_spectrum_markers_and_verdicts(faulty_rrd):
         f, amp = tensor_values(fv), tensor_values(av)
         assert f[0] > 0                                 # the DC bin is left out
 
-        def line(hz):
+        def line(hz, f=f, amp=amp):
             return amp[np.abs(f - hz) <= 0.02 * hz].max()
         ff = fault_frequencies(geom, speed)
         assert line(bpfo) > 5 * np.median(amp)
@@ -135,7 +135,8 @@ def test_bag_with_recorded_verdicts_is_shown_as_recorded(tmp_path):
     bag = tmp_path / 'recorded.mcap'
     values = {'verdict': 'unclear', 'confidence': '0.4', 'shaft_hz': '25', 'bearing': '6205',
               'window_end_ns': '200000000'}
-    verdict = DiagnosticStatus(level=DiagnosticStatus.WARN, name='/bearing', message='unclear (confidence 0.40)',
+    verdict = DiagnosticStatus(level=DiagnosticStatus.WARN, name='/bearing',
+                               message='unclear (confidence 0.40)',
                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
     other = DiagnosticStatus(level=DiagnosticStatus.ERROR, name='/other_motor/bearing', message='not ours')
     bridge = DiagnosticStatus(level=DiagnosticStatus.OK, name='/rerun_bridge', message='following')
@@ -151,8 +152,8 @@ def test_bag_with_recorded_verdicts_is_shown_as_recorded(tmp_path):
             stamp = k * 20_000_000
             for key, msg in chunk_messages(twin.advance(1000), stamp):
                 if key in ('vibration', 'speed'):
-                    w.write_message('/' + {'vibration': 'bearing/vibration', 'speed': 'motor/speed'}[key], msg,
-                                    stamp + 20_000_000)
+                    topic = {'vibration': 'bearing/vibration', 'speed': 'motor/speed'}[key]
+                    w.write_message('/' + topic, msg, stamp + 20_000_000)
         diag = DiagnosticArray(status=[verdict, other, bridge, twin_ok, twin_late])
         diag.header.stamp.nanosec = 200_000_000
         # rclpy's own CDR: the bags' mcap_ros2 encoder takes the level as an int, rclpy holds bytes

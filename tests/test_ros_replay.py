@@ -58,7 +58,8 @@ def test_analysis_node_names_the_race_of_a_replayed_cwru_recording(tmp_path, nam
                                            {'t_offset': np.arange(len(x)) / rec.fs_hz, 'accel': x}))
             if (k + 1) % hop_chunks == 0:
                 # flow control as a player with a bounded queue would need: one status per hop
-                w.wait(lambda: len(statuses(diag, '/bearing')) > before, 20.0, f'the status of hop {k}')
+                w.wait(lambda before=before: len(statuses(diag, '/bearing')) > before, 20.0,
+                       f'the status of hop {k}')
         verdicts = [diag_values(s)['verdict'] for s in statuses(diag, '/bearing')
                     if 'verdict' in diag_values(s)]
         assert len(verdicts) >= int((REPLAY_S - 1.0) / 0.5), verdicts

@@ -13,7 +13,7 @@ Pipeline (one fixed set of settings for every input):
    and harmonics stand clearly above the floor and above every other family; 'healthy' where no family
    has evidence; 'unclear' in between or where two families compete.
 """
-from dataclasses import dataclass, asdict, field
+from dataclasses import dataclass, field
 import math
 
 import numpy as np

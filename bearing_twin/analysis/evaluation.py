@@ -62,7 +62,7 @@ class Evaluation:
 
     def confusion(self):
         labels = ['healthy', 'outer_race', 'inner_race', 'rolling_element']
-        m = {l: {v: 0 for v in VERDICTS} for l in labels}
+        m = {label: {v: 0 for v in VERDICTS} for label in labels}
         for r in self.results:
             m[r.label][r.verdict] += 1
         return m
@@ -137,8 +137,8 @@ def format_report(ev, timing_ms=None):
     lines.append('confusion matrix (rows: label, columns: verdict)')
     conf = ev.confusion()
     lines.append(f'{"":16s}' + ''.join(f'{v:>16s}' for v in VERDICTS))
-    for l, row in conf.items():
-        lines.append(f'{l:16s}' + ''.join(f'{row[v]:16d}' for v in VERDICTS))
+    for label, row in conf.items():
+        lines.append(f'{label:16s}' + ''.join(f'{row[v]:16d}' for v in VERDICTS))
     c = ev.counts()
     lines.append('')
     lines.append(f'fault records: {c["fault_records"]}, correct location: {c["correct_location"]}, '
@@ -147,5 +147,6 @@ def format_report(ev, timing_ms=None):
     lines.append(f'healthy windows: {c["healthy_windows"]}, called faulty: {c["healthy_called_faulty"]}, '
                  f'unclear: {c["healthy_unclear"]}')
     if timing_ms is not None:
-        lines.append(f'analysis time: {timing_ms:.1f} ms per 1 s of 50 kHz data (best of 5, band selection included)')
+        lines.append(f'analysis time: {timing_ms:.1f} ms per 1 s of 50 kHz data '
+                     '(best of 5, band selection included)')
     return '\n'.join(lines)

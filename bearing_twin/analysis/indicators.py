@@ -127,7 +127,7 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings):
                     others += [m * base, m * base - side, m * base + side]
         others = np.asarray(others)
 
-        def ambiguous(f):
+        def ambiguous(f, others=others):
             return bool(np.any(np.abs(f - others) <= settings.ambiguity_fraction * f))
 
         for k, fk in enumerate(founds, start=1):

@@ -57,9 +57,11 @@ def write_report(out: Path, result: dict, sides) -> list:
           + f'; {r["duration_s"]:.2f} s recorded at {r["fs_hz"]:g} Hz, {t["duration_s"]:.2f} s twin at '
           f'{t["fs_hz"]:g} Hz.', '', '| | recorded | twin |', '|---|---|---|']
     md += [f'| {a} | {b} | {c} |' for a, b, c in rows]
+    lines = result['line_frequency_difference_percent']
     md += ['', 'Line frequency difference: ' + (', '.join(
-        f'{k} {v:.2f} %' for k, v in result['line_frequency_difference_percent'].items()) or 'no line in both'),
-        f'Envelope-spectrum similarity (cosine, 1 = same shape): {result["envelope_spectrum_similarity"]:.3f}',
+        f'{k} {v:.2f} %' for k, v in lines.items()) or 'no line in both'),
+        'Envelope-spectrum similarity (cosine, 1 = same shape): '
+        f'{result["envelope_spectrum_similarity"]:.3f}',
         '', '![signals](signals.png)', '', '![envelope spectra](envelope_spectra.png)', '']
     (out / 'report.md').write_text('\n'.join(md), encoding='utf-8')
     (out / 'compare.json').write_text(json.dumps(result, indent=2, default=float), encoding='utf-8')

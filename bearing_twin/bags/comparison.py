@@ -129,14 +129,16 @@ def run_twin(cfg, duration_s, speed_profile, load_n_m, meta, seed=None):
 def compare(recorded_path, cfg, out_dir=None, settings=DetectorSettings(), max_duration_s=10.0):
     rec = read_vibration(recorded_path)
     if not rec.shaft_hz:
-        raise UserError(f'{recorded_path}: no {TOPICS["speed"].name} in the bag: compare needs the recorded speed')
+        raise UserError(f'{recorded_path}: no {TOPICS["speed"].name} in the bag: '
+                        'compare needs the recorded speed')
     profile, load, meta = recorded_drive(recorded_path)
     duration = min(rec.signal.size / rec.fs_hz, max_duration_s)
     seed = int(meta['seed']) if meta and meta.get('seed', '').lstrip('-').isdigit() else None
     twin, sig, speed, how = run_twin(cfg, duration, profile, load, meta, seed=seed)
     geometry = twin.geometry
     sides = []
-    for name, x, fs, shaft in (('recorded', rec.signal[:int(round(duration * rec.fs_hz))], rec.fs_hz, rec.shaft_hz),
+    recorded = rec.signal[:int(round(duration * rec.fs_hz))]
+    for name, x, fs, shaft in (('recorded', recorded, rec.fs_hz, rec.shaft_hz),
                                ('twin', sig, twin.sample_rate_hz, float(np.mean(speed)) / (2 * math.pi))):
         try:
             d = diagnose(x, fs, shaft, geometry, settings)

@@ -60,7 +60,8 @@ def load_measurement(path, channel=None, fs=None, rpm=None, units=None, scale=No
         raise UserError(f'{path}: cannot import {ext or "a file without extension"!r}; expected one of '
                         + ', '.join(FORMATS))
     if units is not None and ext != '.csv':
-        raise UserError('--units applies to CSV files only (.mat is in g by CWRU convention, WAV uses --scale)')
+        raise UserError('--units applies to CSV files only '
+                        '(.mat is in g by CWRU convention, WAV uses --scale)')
     if scale is not None and ext != '.wav':
         raise UserError('--scale applies to WAV files only')
     if speed_column is not None and ext != '.csv':

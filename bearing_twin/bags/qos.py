@@ -19,8 +19,10 @@ ENUMS = {
 INT_ENUMS = {
     'history': {0: 'system_default', 1: 'keep_last', 2: 'keep_all', 3: 'unknown'},
     'reliability': {0: 'system_default', 1: 'reliable', 2: 'best_effort', 3: 'unknown', 4: 'best_available'},
-    'durability': {0: 'system_default', 1: 'transient_local', 2: 'volatile', 3: 'unknown', 4: 'best_available'},
-    'liveliness': {0: 'system_default', 1: 'automatic', 3: 'manual_by_topic', 4: 'unknown', 5: 'best_available'},
+    'durability': {0: 'system_default', 1: 'transient_local', 2: 'volatile', 3: 'unknown',
+                   4: 'best_available'},
+    'liveliness': {0: 'system_default', 1: 'automatic', 3: 'manual_by_topic', 4: 'unknown',
+                   5: 'best_available'},
 }
 
 

@@ -52,7 +52,8 @@ def write_twin_bag(twin, duration_s, path, progress=None, chunk_s=DEFAULT_CHUNK_
             bag.add_topic(absolute(t.name), t.type, [t.qos])
         bag.add_metadata('bearing_twin_twin', {
             'speed_setpoint_rad_s': repr(float(twin.speed_setpoint)),
-            'load_torque_n_m': repr(float(twin.load_torque)), 'seed': str(getattr(twin, 'seed', getattr(twin, '_seed', ''))),
+            'load_torque_n_m': repr(float(twin.load_torque)),
+            'seed': str(getattr(twin, 'seed', getattr(twin, '_seed', ''))),
             'sample_rate_hz': repr(fs), 'start_time_s': repr(float(twin.time_s)),
             **{f'bearing_{k}': str(getattr(twin.geometry, k)) for k in BEARING_KEYS}})
         while done < total:

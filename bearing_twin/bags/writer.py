@@ -99,9 +99,9 @@ class BagWriter:
         if self._last_log_ns is not None and log_time_ns < self._last_log_ns:
             log_time_ns = self._last_log_ns  # keep playback order monotonic; publish_time keeps the truth
         self._last_log_ns = log_time_ns
+        publish_ns = log_time_ns if publish_time_ns is None else publish_time_ns
         self._writer.add_message(channel_id=self._channels[topic], log_time=int(log_time_ns),
-                                 publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
-                                 data=data)
+                                 publish_time=int(publish_ns), data=data)
         self.message_count += 1
         if self._flush_interval_s is not None:
             now = time.monotonic()

@@ -18,18 +18,21 @@ _STARTUP = ('import time; t = time.perf_counter(); '
 
 def add_arguments(p):
     add_config_arguments(p)
-    p.add_argument('--duration', type=float, default=5.0, help='simulated seconds timed for the real-time factor')
+    p.add_argument('--duration', type=float, default=5.0,
+                   help='simulated seconds timed for the real-time factor')
     p.add_argument('--window', type=float, default=0.1,
                    help='simulated seconds compared against the reference and solve_ivp (default 0.1)')
     p.add_argument('--skip-ivp', action='store_true', help='leave out the (slow) solve_ivp comparison')
     p.add_argument('--ivp-max-step', type=float, default=1e-5,
                    help='max_step of the solve_ivp baseline (s; default 1e-5, as public simulators use)')
-    p.add_argument('--ivp-rtol', type=float, default=1e-3, help='rtol of the solve_ivp baseline (default 1e-3)')
+    p.add_argument('--ivp-rtol', type=float, default=1e-3,
+                   help='rtol of the solve_ivp baseline (default 1e-3)')
 
 
 def _startup_seconds(cache_dir):
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
-    out = subprocess.run([sys.executable, '-c', _STARTUP], env=env, capture_output=True, text=True, check=True)
+    out = subprocess.run([sys.executable, '-c', _STARTUP], env=env, capture_output=True, text=True,
+                         check=True)
     return float(out.stdout.strip().splitlines()[-1])
 
 
@@ -74,7 +77,8 @@ def run(args):
     ivp = solve_ivp_run(cfg, n, method='RK45', rtol=args.ivp_rtol, atol=1e-12, max_step=args.ivp_max_step)
     t_ivp = time.process_time() - t0
     err_ivp = relative_l2(ivp['accel_y'], ref['accel_y'])
-    print(f'solve_ivp: RK45, rtol {args.ivp_rtol:g}, max_step {args.ivp_max_step:g} s, numpy right-hand side, '
+    print(f'solve_ivp: RK45, rtol {args.ivp_rtol:g}, max_step {args.ivp_max_step:g} s, '
+          'numpy right-hand side, '
           f'{ivp["nfev"]} evaluations: {t_ivp:.2f} s CPU, relative L2 {100 * err_ivp:.4f} %')
     for substeps in (cfg.bearing_substeps, 8, 16, 32, 64):
         t_fast = min(_timed(fast_run, cfg, n, substeps) for _ in range(3))

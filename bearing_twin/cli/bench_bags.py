@@ -21,7 +21,8 @@ TOPICS = ['/bearing/vibration', '/motor/speed', '/motor/torque', '/bearing/frict
 
 
 def add_arguments(p):
-    p.add_argument('--duration-s', type=float, default=5.0, help='simulated seconds in the test bag (default 5)')
+    p.add_argument('--duration-s', type=float, default=5.0,
+                   help='simulated seconds in the test bag (default 5)')
     p.add_argument('--cwru', help='CWRU .mat to import (default ../shared/data/cwru/OR007@6_0.mat)')
     p.add_argument('--json', action='store_true', help='print the figures as JSON')
 

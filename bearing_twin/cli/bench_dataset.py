@@ -64,12 +64,14 @@ def run(args):
     figures['load_average_after'] = list(os.getloadavg())
     if 1 in figures['local'] and len(figures['local']) > 1:
         top = max(figures['local'])
-        figures['scaling'] = {'workers': top, 'speedup': figures['local'][1]['wall_s'] / figures['local'][top]['wall_s']}
+        local = figures['local']
+        figures['scaling'] = {'workers': top, 'speedup': local[1]['wall_s'] / local[top]['wall_s']}
     if args.json:
         print(json.dumps(figures))
     else:
         if 'scaling' in figures:
-            print(f'scaling: {figures["scaling"]["speedup"]:.2f}x with {figures["scaling"]["workers"]} workers')
+            scaling = figures['scaling']
+            print(f'scaling: {scaling["speedup"]:.2f}x with {scaling["workers"]} workers')
         print(f'machine: {figures["machine"]}; load average before {figures["load_average_before"][0]:.2f}, '
               f'after {figures["load_average_after"][0]:.2f}')
     return 0

@@ -174,8 +174,9 @@ def time_view(bag_s, workdir):
     write_twin_bag(Twin(load_config(scenario='default')), bag_s, bag)
     sim_s = time.perf_counter() - t0
     t0 = time.perf_counter()
-    r = subprocess.run([str(Path(sys.executable).parent / 'bearing-twin'), 'view', str(bag), '--rrd', str(rrd),
-                        '--json'], capture_output=True, text=True, timeout=600)
+    cli = str(Path(sys.executable).parent / 'bearing-twin')
+    r = subprocess.run([cli, 'view', str(bag), '--rrd', str(rrd), '--json'], capture_output=True, text=True,
+                       timeout=600)
     wall = time.perf_counter() - t0
     if r.returncode != 0:
         raise UserError(f'view failed: {r.stderr.strip()}')
@@ -213,7 +214,8 @@ def run(args):
     if 'bridge' in out:
         b = out['bridge']
         print(f'bridge following the real-time twin for {b["measured_s"]:.1f} s: '
-              f'CPU {b["cpu_percent_of_one_core"]:.1f} % of one core (target <= {BRIDGE_TARGET_PERCENT:g} %), '
+              f'CPU {b["cpu_percent_of_one_core"]:.1f} % of one core '
+              f'(target <= {BRIDGE_TARGET_PERCENT:g} %), '
               f'gaps {b["gaps"]}, lag p50 {b["lag_p50_ms"]:.0f} ms, p99 {b["lag_p99_ms"]:.0f} ms '
               f'(twin\'s own lag p99 {b["twin_lag_p99_ms"]:.0f} ms)')
     if 'view' in out:

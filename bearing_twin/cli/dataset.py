@@ -1,4 +1,4 @@
-"""`bearing-twin dataset SPEC --out DIR`: a labelled sweep of twin runs (local processes or a Dask cluster)."""
+"""`bearing-twin dataset SPEC --out DIR`: a labelled sweep of twin runs (local processes or Dask)."""
 import sys
 import time
 
@@ -30,7 +30,8 @@ def run(args):
     if args.dry_run:
         return 0
     client = connect(args.scheduler) if args.scheduler else None
-    where = f'dask scheduler {args.scheduler}' if client else f'{args.workers or default_workers()} local workers'
+    where = (f'dask scheduler {args.scheduler}' if client else
+             f'{args.workers or default_workers()} local workers')
     print(f'running on {where}; writing {args.out}')
     bar = RunProgress(len(runs))
     try:
@@ -58,7 +59,8 @@ def describe(spec, runs):
                      for k, v in r['axes'].items()) or 'none'
     return (f'spec {r["fingerprint"][:12]}: {len(spec.runs)} runs (axes: {axes}; repeats {r["repeats"]}); '
             f'selected {len(runs)} runs, {seconds:g} simulated s, {segs} segments '
-            f'(length {seg["length_s"] or "whole run"}, hop {seg["hop_s"] or "length"}, skip {seg["skip_s"]:g} s)')
+            f'(length {seg["length_s"] or "whole run"}, hop {seg["hop_s"] or "length"}, '
+            f'skip {seg["skip_s"]:g} s)')
 
 
 class RunProgress:

@@ -32,7 +32,8 @@ def add_arguments(p):
     p.add_argument('--domain-id', type=int, default=None,
                    help='ROS_DOMAIN_ID of the stack (default: a random one, so that it sees nothing else)')
     p.add_argument('--out', default='out', metavar='DIR',
-                   help='where the demo writes its bag (demo.mcap) and rerun recording (demo.rrd); default out/')
+                   help='where the demo writes its bag (demo.mcap) and rerun recording (demo.rrd); '
+                        'default out/')
 
 
 def level_name(level):
@@ -196,8 +197,8 @@ def write_recording(bag_path, rrd_path):
     info = record_bag(bag_path, rrd_path)
     print(f'  bag: {bag_path} ({bag_path.stat().st_size / 1e6:.1f} MB); replay it with '
           f'`ros2 run bearing_twin player {bag_path}`', flush=True)
-    print(f'  rerun recording: {info["rrd"]} ({info["verdicts"]} verdicts); open it with `rerun {info["rrd"]}`',
-          flush=True)
+    print(f'  rerun recording: {info["rrd"]} ({info["verdicts"]} verdicts); '
+          f'open it with `rerun {info["rrd"]}`', flush=True)
 
 
 def summary(verdicts, twin_status, inject_ns, location, rcs) -> int:

@@ -50,7 +50,8 @@ def run(args):
     if args.json:
         print(json.dumps({'segments': len(rows), 'evaluated': len(usable), 'skipped_mixed': mixed,
                           'skipped_short': short, 'counts': counts, 'detection_rate': rate,
-                          'confusion': ev.confusion(), 'tables': tables, 'map': {'rows': ta, 'columns': tb, **grid},
+                          'confusion': ev.confusion(), 'tables': tables,
+                          'map': {'rows': ta, 'columns': tb, **grid},
                           'segments_results': [{'name': res.name, 'label': res.label, 'verdict': res.verdict,
                                                 'confidence': res.confidence} for res in ev.results]}))
         return 0
@@ -61,10 +62,12 @@ def run(args):
     print()
     if faults:
         print(f'detection rate (verdict = fault location): {counts["correct_location"]}/{len(faults)} '
-              f'= {100 * rate:.1f} %; unclear {counts["unclear"]}, called healthy {counts["called_healthy"]}, '
+              f'= {100 * rate:.1f} %; unclear {counts["unclear"]}, '
+              f'called healthy {counts["called_healthy"]}, '
               f'confidently wrong {counts["confidently_wrong"]}')
     if counts['healthy_windows']:
-        print(f'healthy segments called faulty: {counts["healthy_called_faulty"]}/{counts["healthy_windows"]}')
+        print(f'healthy segments called faulty: '
+              f'{counts["healthy_called_faulty"]}/{counts["healthy_windows"]}')
     for title, table in tables.items():
         if table['groups']:
             print()

@@ -15,7 +15,8 @@ def add_arguments(p):
     p.add_argument('--units', choices=['g', 'm/s^2'],
                    help='CSV acceleration units (default: from the column name, else g, stated)')
     p.add_argument('--scale', type=float, help='WAV: m/s^2 at full scale (required for WAV)')
-    p.add_argument('--speed-column', help='CSV: column with the shaft speed (name ending _rpm: rpm, else rad/s)')
+    p.add_argument('--speed-column',
+                   help='CSV: column with the shaft speed (name ending _rpm: rpm, else rad/s)')
     p.add_argument('--chunk-s', type=float, default=0.1, help='seconds of samples per message (default 0.1)')
 
 

@@ -93,7 +93,8 @@ def _random_axis(key, form, args):
 def _range_values(key, spec):
     extra = set(spec) - {'from', 'to', 'num', 'step', 'scale'}
     if extra:
-        raise UserError(f'axes.{key}: unknown range key {sorted(extra)[0]!r} (known: from, to, num, step, scale)')
+        raise UserError(f'axes.{key}: unknown range key {sorted(extra)[0]!r} '
+                        '(known: from, to, num, step, scale)')
     if 'from' not in spec or 'to' not in spec:
         raise UserError(f'axes.{key}: a range needs both from and to')
     a, b = _number(key, 'from', spec['from']), _number(key, 'to', spec['to'])

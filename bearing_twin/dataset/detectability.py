@@ -31,7 +31,10 @@ def _fmt(v):
 
 
 def rate_table(items, column, scale, max_groups=6, healthy=True):
-    """items: (row, verdict). -> {'groups': [...], 'rows': {group: {fault: [found, n], 'false_alarm': [..]}}}."""
+    """items: (row, verdict).
+
+    -> {'groups': [...], 'rows': {group: {fault: [found, n], 'false_alarm': [..]}}}.
+    """
     faulty = [(r, v) for r, v in items if r['label'] in FAULTS]
     fault_only = column in FAULT_ONLY
     pool = [r[column] * scale for r, _ in (faulty if fault_only else items) if r.get(column) is not None]

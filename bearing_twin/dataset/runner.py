@@ -52,7 +52,8 @@ def connect(address, timeout_s=10.0):
         client = Client(address, timeout=f'{timeout_s}s', set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise UserError(f'--scheduler {address}: cannot reach a dask scheduler there '
-                        f'({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else "no reply"})') from None
+                        f'({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else "no reply"})'
+                        ) from None
     try:
         client.wait_for_workers(1, timeout=timeout_s)
         version = client.submit(probe_worker, pure=False).result(timeout=timeout_s)
@@ -78,7 +79,8 @@ def _check_reachable(address, timeout_s):
             return                       # inproc:// and others: leave it to dask
         host, port = parse_host_port(loc)
     except (ValueError, TypeError) as exc:
-        raise UserError(f'--scheduler {address}: not a scheduler address such as tcp://HOST:8786 ({exc})') from None
+        raise UserError(f'--scheduler {address}: not a scheduler address such as tcp://HOST:8786 '
+                        f'({exc})') from None
     try:
         socket.create_connection((host, port), timeout=timeout_s).close()
     except OSError as exc:

@@ -23,7 +23,8 @@ def read_manifest(directory):
 
 
 def geometry_of(row):
-    return BearingGeometry(**{k: row[f'bearing.{k}'] for k in GEOMETRY_FIELDS if row.get(f'bearing.{k}') is not None})
+    return BearingGeometry(**{k: row[f'bearing.{k}'] for k in GEOMETRY_FIELDS
+                              if row.get(f'bearing.{k}') is not None})
 
 
 def segment_signals(directory, rows, channel):

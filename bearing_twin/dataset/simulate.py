@@ -29,7 +29,8 @@ def simulate_run(run):
     n_total = int(round(run['duration_s'] * fs))
     out = twin.advance(n_total)         # one call: chunking would not change the numbers
     rows = segment_rows(run, cfg, twin, out)
-    columns = {c: out[c] if run['dtype'] == 'float64' else out[c].astype(run['dtype']) for c in run['channels']}
+    columns = {c: out[c] if run['dtype'] == 'float64' else out[c].astype(run['dtype'])
+               for c in run['channels']}
     meta = {'format': 'bearing-twin-run/1', 'run_id': run['run_id'], 'run_index': run['index'],
             'key': run['key'], 'seed': run['seed'], 'sample_rate_hz': fs, 'values': run['values'],
             'scenario': twin.config, 'healthy_numerics': bool(twin.healthy_numerics),
@@ -51,7 +52,8 @@ def segment_rows(run, cfg, twin, out):
     geometry, faults, fs = cfg.geometry, cfg.faults, twin.sample_rate_hz
     label = fault_label(faults)
     common = {'run_id': run['run_id'], 'run_index': run['index'], 'seed': run['seed'], 'label': label,
-              'fault_count': len(faults), 'max_spall_length_m': max((f.length_m for f in faults), default=0.0)}
+              'fault_count': len(faults),
+              'max_spall_length_m': max((f.length_m for f in faults), default=0.0)}
     for i, f in enumerate(faults):
         common.update({f'fault{i}_location': f.location, f'fault{i}_shape': f.shape,
                        f'fault{i}_length_m': f.length_m, f'fault{i}_angle_rad': f.angle_rad,

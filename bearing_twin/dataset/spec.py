@@ -95,7 +95,8 @@ def parse_spec(raw, base_dir='.', where='spec', check_runs=True):
         raise UserError(f'{where}: segments must be a mapping with {", ".join(SEGMENT_KEYS)}')
     extra = set(seg) - set(SEGMENT_KEYS)
     if extra:
-        raise UserError(f'{where}: unknown key segments.{sorted(extra)[0]} (known: {", ".join(SEGMENT_KEYS)})')
+        raise UserError(f'{where}: unknown key segments.{sorted(extra)[0]} '
+                        f'(known: {", ".join(SEGMENT_KEYS)})')
     segments = {'length_s': _seconds(f'{where}: ', 'segments.length_s', seg.get('length_s'), True),
                 'hop_s': _seconds(f'{where}: ', 'segments.hop_s', seg.get('hop_s'), True),
                 'skip_s': _seconds(f'{where}: ', 'segments.skip_s', seg.get('skip_s', 0.0), lo_open=False)}

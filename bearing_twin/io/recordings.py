@@ -167,7 +167,8 @@ def _read_csv(path, channel, fs, shaft_hz):
         if len(pref) == 0 and len(data_cols) == 1:
             pref = data_cols
         if not pref:
-            raise UserError(f'{path}: no usable channel (columns: {", ".join(names)}); choose one with --channel')
+            raise UserError(f'{path}: no usable channel (columns: {", ".join(names)}); '
+                            'choose one with --channel')
         col = pref[-1] if 'accel_y' not in names else names.index('accel_y')
     return Recording(table[:, col], float(fs), shaft_hz, {'channel': names[col]})
 
@@ -226,8 +227,9 @@ def _read_npz(path, channel, fs, shaft_hz):
     source = {'channel': name}
     if 'config_json' in data:
         bearing = json.loads(str(data['config_json'])).get('bearing', {})
+        skip = ('set', 'description', 'source')
         source['bearing'] = {'name': bearing.get('set') or 'custom',
-                             **{k: v for k, v in bearing.items() if k not in ('set', 'description', 'source')}}
+                             **{k: v for k, v in bearing.items() if k not in skip}}
     return Recording(data[name], float(rate), shaft, source, speed_rad_s=speed)
 
 

@@ -127,7 +127,8 @@ class Fault:
         """The fault string that :meth:`parse` reads back."""
         c = self.to_config()
         extra = ''.join(f' {k}={c[k]:g}' for k in ('depth_mm', 'element_index') if k in c)
-        return f'{c["location"]} {c["shape"]} length_mm={c["length_mm"]:g} angle_deg={c["angle_deg"]:g}{extra}'
+        return (f'{c["location"]} {c["shape"]} length_mm={c["length_mm"]:g} '
+                f'angle_deg={c["angle_deg"]:g}{extra}')
 
     def to_config(self):
         out = {'location': self.location, 'shape': self.shape, 'length_mm': self.length_m * 1e3,

@@ -325,7 +325,6 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
     fs = prm[P_FS]
     dt = 1.0 / fs
     n_sub = int(prm[P_NSUB])
-    h = dt / n_sub
     nb = int(prm[P_NB])
     offsets = np.empty((5, nb))
     draws = np.full((3, nb), np.nan)
@@ -504,7 +503,7 @@ def run_reference(prm, faults, st, n, n_ref, seed, f_set, t_load, out):
     for k in range(n):
         fn_acc = 0.0
         tc_acc = 0.0
-        for m in range(n_ref):
+        for _ in range(n_ref):
             fe1 = _supply_step(prm, fe, f_set, h)
             fem = 0.5 * (fe + fe1)
             _full_rhs(prm, faults, seed, y, fe, t_load, offsets, cosb, sinb, depth, slope, k1, em, bdy)

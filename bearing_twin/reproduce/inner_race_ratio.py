@@ -33,7 +33,7 @@ def run(ctx):
             'sensor_peak_median_m_s2': float(np.median(per_period_peaks(sig['accel_y'], fs, shaft))),
             'rms_m_s2': float(np.std(sig['accel_raw_y'])),
         }
-    rect, par, par_paper = (values[f'{s} {l:g} mm']['peak_median_m_s2'] for s, l in CASES)
+    rect, par, par_paper = (values[f'{s} {length:g} mm']['peak_median_m_s2'] for s, length in CASES)
     values['ratio_same_length'] = rect / par
     values['ratio_paper_pair'] = rect / par_paper
     values['ratio_same_length_sensor'] = (values['rectangular 1.1 mm']['sensor_peak_median_m_s2']

@@ -212,7 +212,8 @@ class RerunBridge(Node):
                                             f'{self._sig.gaps} in the signals' if gaps else 'following'))
         status = DiagnosticStatus(level=level, name=f'{self._ns}/rerun_bridge', message=message,
                                   hardware_id=self.get_fully_qualified_name(),
-                                  values=[KeyValue(key=k, value=f'{v:.6g}' if isinstance(v, float) else str(v))
+                                  values=[KeyValue(key=k,
+                                                   value=f'{v:.6g}' if isinstance(v, float) else str(v))
                                           for k, v in r.items()])
         array = DiagnosticArray(status=[status])
         array.header.stamp = ns_to_stamp(self.get_clock().now().nanoseconds)

@@ -91,7 +91,8 @@ def _analyse(window, fs, end_ns, speed_t, speed_v, geom, bearing_name, status_na
         return Result(end_ns, Status(WARN, status_name, f'analysis refused the window: {exc}'))
     level = LEVELS.get(res.verdict, ERROR)
     message = res.verdict if res.verdict in LEVELS else f'{res.verdict} fault'
-    shaft_hz = res.shaft_hz     # the speed the detector used (read from the record where the given one was off)
+    # the speed the detector used (read from the record where the given one was off)
+    shaft_hz = res.shaft_hz
     values = {'verdict': res.verdict, 'confidence': _fmt(float(res.confidence)), 'shaft_hz': _fmt(shaft_hz),
               'window_s': _fmt(n / fs), 'window_start_ns': str(start_ns), 'window_end_ns': str(end_ns),
               'sample_rate_hz': _fmt(float(fs)), 'bearing': bearing_name}

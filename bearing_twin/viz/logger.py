@@ -160,7 +160,8 @@ class TwinLogger:
             if status.level == OK:
                 return          # the twin says 'running' every second; only problems go to the log
             self._set_time(stamp_ns)
-            self.rec.log(E.HEALTH, rr.TextLog(health_text(status), level=RERUN_LEVEL.get(status.level, 'WARN')))
+            self.rec.log(E.HEALTH, rr.TextLog(health_text(status),
+                                              level=RERUN_LEVEL.get(status.level, 'WARN')))
             return
         self._set_time(stamp_ns)
         self.rec.log(E.VERDICTS, rr.TextLog(verdict_text(status),
