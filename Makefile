@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 # .venv/bin; older pips run `setup.py develop`, which follows setup.cfg's ament script_dir instead.
 PIP_VERSION := 26.3
 
-.PHONY: run test bench venv clean
+.PHONY: run test test-fast lint bench venv clean
 
 venv: $(STAMP)
 
@@ -32,6 +32,13 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest
+
+# The loop while developing: no ROS processes, no long real-data or reproduction runs (markers in pytest.ini).
+test-fast: $(STAMP)
+	$(PY) -m pytest -m "not slow and not ros"
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
 
 bench: $(STAMP)
 	$(VENV)/bin/bearing-twin bench

@@ -1,6 +1,10 @@
 """The analysis on the twin's own bearings: answers known by construction."""
+import pytest
+
 from bearing_twin.analysis.evaluation import evaluate
 from bearing_twin.analysis.simulated import simulated_records
+
+pytestmark = pytest.mark.slow          # twin runs of every fault type
 
 
 def test_large_race_spalls_are_located_and_healthy_runs_stay_healthy():

@@ -12,6 +12,8 @@ from bearing_twin.io.recordings import G_M_S2, load_signal
 from bearing_twin.bags.reader import open_bag
 from bearing_twin.bags.vibration import read_vibration
 
+pytestmark = pytest.mark.slow          # one CLI process per test, on real CWRU files
+
 pytest.importorskip('rclpy')
 OR_RECORD = 'OR007@6_0.mat'
 

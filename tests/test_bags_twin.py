@@ -65,6 +65,7 @@ def test_analyze_cli_reads_a_bag(twin_bag):
     assert 'verdict: outer_race' in out and 'bearing 6203_paper' in out
 
 
+@pytest.mark.slow
 def test_compare_twin_bag_against_itself_is_identical(twin_bag, tmp_path):
     path, _ = twin_bag
     code, out, err = cli('compare', path, '--twin', 'default', '--out', tmp_path / 'rep', '--json')

@@ -1,4 +1,6 @@
 """The arithmetic of `bearing-twin bench-realtime`: drops, delays and the paced-loop floor."""
+import pytest
+
 from bearing_twin.cli.bench_realtime import figures, paced_loop_lags
 
 FS = 50000.0
@@ -47,6 +49,7 @@ def test_the_paced_loop_wakes_at_each_deadline_and_never_early():
     assert min(lags) >= 0.0
 
 
+@pytest.mark.slow
 def test_the_paced_probe_reports_what_it_measured_when_stopped_early():
     import time
     from bearing_twin.cli.bench_realtime import _paced_probe_result, _start_paced_probe

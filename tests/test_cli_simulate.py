@@ -29,6 +29,7 @@ def test_simulate_writes_signals_config_and_summary(tmp_path):
     assert cfg['bearing']['set'] == '6203_paper'
 
 
+@pytest.mark.slow
 def test_same_command_same_bytes_of_signal(tmp_path):
     a, b = tmp_path / 'a.npz', tmp_path / 'b.npz'
     for p in (a, b):
@@ -37,6 +38,7 @@ def test_same_command_same_bytes_of_signal(tmp_path):
         assert all(np.array_equal(za[k], zb[k]) for k in za.files)
 
 
+@pytest.mark.slow
 def test_config_file_is_plain_data(tmp_path):
     cfg = tmp_path / 'mine.yaml'
     cfg.write_text('base: default\noperating: {speed_setpoint_rpm: 900}\nfaults: []\n')
@@ -58,6 +60,7 @@ def test_config_file_is_plain_data(tmp_path):
     (['--duration', '-1'], '--duration'),
     (['--config', '/nonexistent.yaml'], 'no such file'),
 ])
+@pytest.mark.slow
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, words):
     r = _cli('simulate', *args, '--out', str(tmp_path / 'x.npz'))
     assert r.returncode == 2

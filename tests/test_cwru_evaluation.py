@@ -1,4 +1,4 @@
-"""The evaluation on the real CWRU development subset, against the targets of issue 3."""
+"""The evaluation on the real CWRU development subset, against its targets (README, docs/analysis.md)."""
 import json
 from pathlib import Path
 
@@ -7,8 +7,9 @@ import pytest
 from bearing_twin.analysis.evaluation import cwru_records, evaluate, format_report
 
 CWRU = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru'
-pytestmark = pytest.mark.skipif(not (CWRU / 'catalog.csv').is_file(),
-                                reason=f'CWRU development subset not found at {CWRU}')
+pytestmark = [pytest.mark.slow,          # the analysis of every record of the real subset
+              pytest.mark.skipif(not (CWRU / 'catalog.csv').is_file(),
+                                 reason=f'CWRU development subset not found at {CWRU}')]
 
 # The 50 ms per 1 s of 50 kHz target is a speed figure: `bearing-twin evaluate-cwru` prints it
 # (no timed test).

@@ -1,7 +1,11 @@
 """`bearing-twin bench-dataset` on a tiny sweep: the figures it reports exist and are consistent."""
 import json
 
+import pytest
+
 from bearing_twin.cli.main import main
+
+pytestmark = pytest.mark.slow          # runs the dataset benchmark
 
 
 def test_bench_reports_runs_per_hour_and_scaling(capsys):

@@ -5,6 +5,8 @@ import pytest
 
 from bearing_twin.cli.main import main
 
+pytestmark = pytest.mark.slow          # builds and evaluates a dataset
+
 # 1800 and 2400 rpm: 0.4 s segments resolve the sidebands there (the analysis needs 0.35 s at 1800 rpm).
 # Outer-race spalls at 6 o'clock, in the load zone (a spall at the top of an unloaded ring is not struck).
 SPEC = """\

@@ -118,6 +118,7 @@ def test_local_cluster_gives_identical_files(reference, tmp_path):
     assert same_tree(d, tmp_path / 'dask') == []
 
 
+@pytest.mark.slow
 def test_resume_after_a_killed_sweep(reference, tmp_path, capsys):
     spec, d = reference
     out = tmp_path / 'resumed'

@@ -31,3 +31,8 @@ def test_str_is_read_back_by_parse(fault):
 def test_bad_strings_raise_one_line(text, says):
     with pytest.raises(UserError, match=says):
         Fault.parse(text, 3)
+
+
+def test_bad_input_is_a_value_error_for_library_callers():
+    with pytest.raises(ValueError, match='neither a location'):
+        Fault.parse('sideways')

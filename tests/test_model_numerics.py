@@ -26,6 +26,7 @@ def test_halving_the_step_changes_acceleration_by_less_than_one_percent(cfg):
     assert relative_l2(coarse['accel_y'], fine['accel_y']) < 0.01
 
 
+@pytest.mark.slow
 def test_fast_integrator_agrees_with_small_step_reference(cfg, reference):
     fast = fast_run(cfg, N_02S)
     assert relative_l2(fast['accel_y'], reference['accel_y']) < 0.01
@@ -34,6 +35,7 @@ def test_fast_integrator_agrees_with_small_step_reference(cfg, reference):
     assert abs(fric_fast / fric_ref - 1) < 0.01
 
 
+@pytest.mark.slow
 def test_error_falls_at_second_order(cfg, reference):
     """ETD2RK is second order: a quarter of the step gives about 1/16 of the error."""
     e1 = relative_l2(fast_run(cfg, N_02S, substeps=2)['accel_y'], reference['accel_y'])
@@ -41,11 +43,13 @@ def test_error_falls_at_second_order(cfg, reference):
     assert e4 < e1 / 8
 
 
+@pytest.mark.slow
 def test_reference_itself_converged(cfg, reference):
     finer = reference_run(cfg, 2000, n_ref=200)
     assert relative_l2(reference['accel_y'][:2000], finer['accel_y']) < 1e-4
 
 
+@pytest.mark.slow
 def test_independent_numpy_model_agrees(cfg, reference):
     """solve_ivp on a separate numpy implementation of the same equations (20 ms, tight tolerances)."""
     ivp = solve_ivp_run(cfg, 1000, method='DOP853', rtol=1e-8, atol=1e-13, max_step=2e-6)

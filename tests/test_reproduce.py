@@ -15,6 +15,8 @@ from bearing_twin.cli.main import main
 from bearing_twin.reproduce import inner_race_ratio, table1
 from bearing_twin.reproduce.runs import Context, Durations
 
+pytestmark = pytest.mark.slow          # the paper reproduction runs
+
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
 
 

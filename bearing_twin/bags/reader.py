@@ -162,40 +162,10 @@ def _recover(path: Path, size: int) -> Bag:
     """Read every complete top-level record in file order; stop at the first incomplete one."""
     with open(path, 'rb') as f:
         data = f.read()
-    pos, kept, chunks = len(MAGIC), len(MAGIC), 0
-    schemas, channels, messages = {}, {}, []
-
-    def take(records):
-        for r in records:
-            if isinstance(r, Schema):
-                schemas[r.id] = r
-            elif isinstance(r, Channel):
-                channels[r.id] = r
-            elif isinstance(r, Message):
-                messages.append(r)
-
-    while pos + 9 <= len(data):
-        opcode = data[pos]
-        (length,) = struct.unpack_from('<Q', data, pos + 1)
-        end = pos + 9 + length
-        if end > len(data):
-            break
-        body = ReadDataStream(io.BytesIO(data[pos + 9:end]))
-        try:
-            if opcode == Opcode.CHUNK:
-                take(breakup_chunk(Chunk.read(body), validate_crc=True))
-                chunks += 1
-            elif opcode == Opcode.SCHEMA:
-                take([Schema.read(body)])
-            elif opcode == Opcode.CHANNEL:
-                take([Channel.read(body)])
-            elif opcode == Opcode.MESSAGE:
-                take([Message.read(body, length)])
-            elif opcode in (Opcode.DATA_END, Opcode.FOOTER):
-                break
-        except Exception:  # a record cut or damaged: everything from here on counts as lost
-            break
-        pos = kept = end
+    records, kept, chunks = _complete_records(data)
+    schemas = {r.id: r for r in records if isinstance(r, Schema)}
+    channels = {r.id: r for r in records if isinstance(r, Channel)}
+    messages = [r for r in records if isinstance(r, Message)]
     topics = {}
     kept_msgs = []
     for m in messages:
@@ -211,6 +181,45 @@ def _recover(path: Path, size: int) -> Bag:
     end_ns = kept_msgs[-1].log_time_ns if kept_msgs else 0
     rec = Recovery(size, kept, chunks, len(kept_msgs))
     return Bag(path, topics, start, end_ns, len(kept_msgs), rec, kept_msgs)
+
+
+def _complete_records(data: bytes):
+    """(records, bytes they span from the start, complete chunks): every schema, channel and message
+    up to the first record that is cut or damaged, or the end of the data section."""
+    pos, kept, chunks = len(MAGIC), len(MAGIC), 0
+    records = []
+    while pos + 9 <= len(data):
+        opcode = data[pos]
+        (length,) = struct.unpack_from('<Q', data, pos + 1)
+        end = pos + 9 + length
+        if end > len(data):
+            break
+        try:
+            got = _parse_record(opcode, data[pos + 9:end], length)
+        except Exception:  # a record cut or damaged: everything from here on counts as lost
+            break
+        if got is None:
+            break
+        records += got
+        chunks += opcode == Opcode.CHUNK
+        pos = kept = end
+    return records, kept, chunks
+
+
+def _parse_record(opcode, body: bytes, length: int):
+    """The records one top-level record holds ([] for those recovery does not need), None at the end."""
+    stream = ReadDataStream(io.BytesIO(body))
+    if opcode == Opcode.CHUNK:
+        return list(breakup_chunk(Chunk.read(stream), validate_crc=True))
+    if opcode == Opcode.SCHEMA:
+        return [Schema.read(stream)]
+    if opcode == Opcode.CHANNEL:
+        return [Channel.read(stream)]
+    if opcode == Opcode.MESSAGE:
+        return [Message.read(stream, length)]
+    if opcode in (Opcode.DATA_END, Opcode.FOOTER):
+        return None
+    return []
 
 
 def bag_metadata(path, name) -> dict:

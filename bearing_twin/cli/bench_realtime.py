@@ -93,13 +93,7 @@ def pct(values, q):
     return v[min(len(v) - 1, max(0, int(round(q / 100 * len(v) + 0.5)) - 1))]
 
 
-def run(args) -> int:
-    import math
-    from bearing_twin.cli.demo import (check_running, set_twin_faults, stack_domain_and_log, start_stack,
-                                       values_of)
-    from bearing_twin.wire.messages import stamp_to_ns
-    from bearing_twin.model.faults import Fault
-
+def check_args(args):
     if not 10.0 <= args.duration <= 7200.0:
         raise UserError(f'--duration {args.duration}: must be in [10, 7200] s')
     if not 2.0 <= args.cycle <= args.duration:
@@ -110,6 +104,51 @@ def run(args) -> int:
         raise UserError(f'--chunk-period {args.chunk_period}: must be in [0.001, 1] s')
     if not -20 <= args.twin_nice <= 19:
         raise UserError(f'--twin-nice {args.twin_nice}: must be in [-20, 19]')
+
+
+class _Listener:
+    """What this process hears of the stack: vibration stamps, the analysis' verdicts, the twin's health."""
+
+    def __init__(self):
+        self.chunks = []          # (stamp ns, samples)
+        self.verdicts = []        # (receipt wall ns, values)
+        self.twin = []            # (receipt wall ns, values)
+
+    def on_vibration(self, msg):
+        from bearing_twin.wire.messages import stamp_to_ns
+        self.chunks.append((stamp_to_ns(msg.header.stamp), int(msg.width) * int(msg.height)))
+
+    def on_diag(self, array):
+        from bearing_twin.cli.demo import values_of
+        now = time.time_ns()
+        for s in array.status:
+            if s.name.endswith('/bearing') and any(kv.key == 'verdict' for kv in s.values):
+                self.verdicts.append((now, values_of(s)))
+            elif s.name.endswith('/twin'):
+                self.twin.append((now, values_of(s)))
+
+
+def _toggle_faults(args, nodes, mon, log_path, start, events):
+    """Healthy for the first half of each cycle, faulty for the second, until --duration has passed since
+    start (monotonic s); events gets (wall ns when the parameter reply came, 'inject' | 'remove')."""
+    from bearing_twin.cli.demo import check_running, set_twin_faults
+    faulty = False
+    while (elapsed := time.monotonic() - start) < args.duration:
+        check_running(nodes, log_path)
+        want = (elapsed % args.cycle) >= args.cycle / 2
+        if want != faulty and (not want or args.duration - elapsed > args.cycle / 4):
+            set_twin_faults(mon, [args.fault] if want else [])
+            events.append((time.time_ns(), 'inject' if want else 'remove'))
+            faulty = want
+        mon.spin_for(0.05)
+
+
+def run(args) -> int:
+    import math
+    from bearing_twin.cli.demo import stack_domain_and_log, start_stack
+    from bearing_twin.model.faults import Fault
+
+    check_args(args)
     location = Fault.parse(args.fault).location
     domain, log_path = stack_domain_and_log(args.domain_id, 'bench')
     print(f'bench-realtime: {args.duration:g} s, fault toggled every {args.cycle / 2:g} s at '
@@ -119,38 +158,17 @@ def run(args) -> int:
     if args.chunk_period is not None:
         twin_params['chunk_period_s'] = args.chunk_period
     nodes, log, mon = start_stack(domain, log_path, twin_params, {}, twin_nice=args.twin_nice)
-    chunks = []          # (stamp ns, samples)
-    verdicts = []        # (receipt wall ns, values)
-    twin = []            # (receipt wall ns, values)
-    events = []          # (wall ns when the parameter reply came, 'inject' | 'remove')
-
-    def on_vibration(msg):
-        chunks.append((stamp_to_ns(msg.header.stamp), int(msg.width) * int(msg.height)))
-
-    def on_diag(array):
-        now = time.time_ns()
-        for s in array.status:
-            if s.name.endswith('/bearing') and any(kv.key == 'verdict' for kv in s.values):
-                verdicts.append((now, values_of(s)))
-            elif s.name.endswith('/twin'):
-                twin.append((now, values_of(s)))
-
+    heard = _Listener()
+    twin = heard.twin
+    events = []
     try:
-        mon.subscribe('vibration', on_vibration)
-        mon.subscribe('diagnostics', on_diag)
+        mon.subscribe('vibration', heard.on_vibration)
+        mon.subscribe('diagnostics', heard.on_diag)
         if not mon.spin_until(lambda: twin, 60.0):
             raise UserError(f'twin_node did not report within 60 s; see {log_path}')
         start = time.monotonic()
         probe = _start_paced_probe(float(twin[-1][1].get('chunk_period_s', 0.02)), args.duration)
-        faulty = False
-        while (elapsed := time.monotonic() - start) < args.duration:
-            check_running(nodes, log_path)
-            want = (elapsed % args.cycle) >= args.cycle / 2
-            if want != faulty and (not want or args.duration - elapsed > args.cycle / 4):
-                set_twin_faults(mon, [args.fault] if want else [])
-                events.append((time.time_ns(), 'inject' if want else 'remove'))
-                faulty = want
-            mon.spin_for(0.05)
+        _toggle_faults(args, nodes, mon, log_path, start, events)
         n_twin = len(twin)
         mon.spin_until(lambda: len(twin) > n_twin, 5.0)   # the twin's figures up to the end
     except KeyboardInterrupt:
@@ -161,7 +179,7 @@ def run(args) -> int:
         log.close()
         if probe is not None:
             paced = _paced_probe_result(probe, stop_now=time.monotonic() - start < args.duration)
-    fig = figures(chunks, verdicts, twin, events, location)
+    fig = figures(heard.chunks, heard.verdicts, twin, events, location)
     fig['paced_loop'] = paced
     fig['node_exit_codes'] = rcs
     fig['twin_nice'] = args.twin_nice
@@ -173,9 +191,19 @@ def run(args) -> int:
 
 
 def figures(chunks, verdicts, twin, events, location) -> dict:
-    out = {}
+    """Every figure of the run, from what the listener heard and the fault events."""
     last = twin[-1][1] if twin else {}
     fs = float(last.get('sample_rate_hz', 'nan'))
+    out = _twin_figures(twin, last)
+    out.update(_drop_figures(chunks, fs))
+    out.update(_analysis_figures(verdicts))
+    out.update(_delay_figures(chunks, verdicts, fs))
+    out.update(_detection_figures(events, verdicts, location))
+    return out
+
+
+def _twin_figures(twin, last) -> dict:
+    out = {}
     # CPU over the steady part: from the first status after 5 s of simulated time to the last
     steady = [v for _, v in twin if float(v['sim_time_s']) >= 5.0]
     if len(steady) >= 2:
@@ -186,7 +214,11 @@ def figures(chunks, verdicts, twin, events, location) -> dict:
               'chunk_period_s', 'numerics', 'cpu_per_sim_s'):
         if k in last:
             out['twin_' + k] = last[k] if k == 'numerics' else float(last[k])
-    # drops: every received chunk must start where the previous one ended
+    return out
+
+
+def _drop_figures(chunks, fs) -> dict:
+    """Every received chunk must start where the previous one ended."""
     gaps, dropped, duplicated = 0, 0, 0
     for (s0, n0), (s1, _) in zip(chunks, chunks[1:]):
         expected = s0 + round(n0 * 1e9 / fs)
@@ -195,13 +227,19 @@ def figures(chunks, verdicts, twin, events, location) -> dict:
             missing = round((s1 - expected) * fs / 1e9)
             dropped += max(0, missing)
             duplicated += max(0, -missing)
-    out.update(received_chunks=len(chunks), received_samples=sum(n for _, n in chunks),
-               stamp_gaps=gaps, dropped_samples=dropped, repeated_samples=duplicated)
+    return dict(received_chunks=len(chunks), received_samples=sum(n for _, n in chunks),
+                stamp_gaps=gaps, dropped_samples=dropped, repeated_samples=duplicated)
+
+
+def _analysis_figures(verdicts) -> dict:
     times = [float(v['analysis_time_ms']) for _, v in verdicts]
-    out.update(analysis_updates=len(times), analysis_ms_mean=sum(times) / len(times) if times else None,
-               analysis_ms_p50=pct(times, 50), analysis_ms_p99=pct(times, 99),
-               analysis_ms_max=max(times) if times else None)
-    # end-to-end: chunk first sample -> receipt of the first verdict whose window ends after the chunk
+    return dict(analysis_updates=len(times), analysis_ms_mean=sum(times) / len(times) if times else None,
+                analysis_ms_p50=pct(times, 50), analysis_ms_p99=pct(times, 99),
+                analysis_ms_max=max(times) if times else None)
+
+
+def _delay_figures(chunks, verdicts, fs) -> dict:
+    """End-to-end: chunk first sample -> receipt of the first verdict whose window ends after the chunk."""
     ends = [(int(v['window_end_ns']), now) for now, v in verdicts]
     delays, j = [], 0
     for s, n in chunks:
@@ -211,28 +249,32 @@ def figures(chunks, verdicts, twin, events, location) -> dict:
         if j == len(ends):
             break
         delays.append((ends[j][1] - s) * 1e-9)
-    out.update(e2e_delay_s_p50=pct(delays, 50), e2e_delay_s_p99=pct(delays, 99),
-               e2e_delay_s_max=max(delays) if delays else None,
-               e2e_delay_s_min=min(delays) if delays else None)
     news = [(now - int(v['window_end_ns'])) * 1e-9 for now, v in verdicts]
-    out['newest_sample_to_verdict_s_p50'] = pct(news, 50)
+    return dict(e2e_delay_s_p50=pct(delays, 50), e2e_delay_s_p99=pct(delays, 99),
+                e2e_delay_s_max=max(delays) if delays else None,
+                e2e_delay_s_min=min(delays) if delays else None,
+                newest_sample_to_verdict_s_p50=pct(news, 50))
+
+
+def _detection_figures(events, verdicts, location) -> dict:
+    """Delay from each injection (removal) to the first verdict of the fault (of healthy); false alarms:
+    a fault verdict on a window wholly inside a healthy span."""
     detections, recoveries = [], []
     for k, (t_ev, kind) in enumerate(events):
         t_next = events[k + 1][0] if k + 1 < len(events) else float('inf')
         target = location if kind == 'inject' else 'healthy'
         hit = next((now for now, v in verdicts if t_ev < now < t_next and v['verdict'] == target), None)
         (detections if kind == 'inject' else recoveries).append(None if hit is None else (hit - t_ev) * 1e-9)
-    out.update(injections=len(detections), detection_delay_s=detections, recovery_delay_s=recoveries)
-    # false alarms: a fault verdict on a window wholly inside a healthy span
     healthy_spans, prev = [], (0, 'remove')
     for ev in events + [(2 ** 63, 'inject')]:
         if prev[1] == 'remove':
             healthy_spans.append((prev[0], ev[0]))
         prev = ev
-    out['false_alarms'] = sum(1 for _, v in verdicts if v['verdict'] not in ('healthy', 'unclear') and any(
+    false_alarms = sum(1 for _, v in verdicts if v['verdict'] not in ('healthy', 'unclear') and any(
         a < int(v['window_start_ns']) and int(v['window_end_ns']) < b for a, b in healthy_spans))
-    out['unclear_verdicts'] = sum(1 for _, v in verdicts if v['verdict'] == 'unclear')
-    return out
+    return dict(injections=len(detections), detection_delay_s=detections, recovery_delay_s=recoveries,
+                false_alarms=false_alarms,
+                unclear_verdicts=sum(1 for _, v in verdicts if v['verdict'] == 'unclear'))
 
 
 def report(f, args):

@@ -81,53 +81,15 @@ def parse_spec(raw, base_dir='.', where='spec', check_runs=True):
     extra = set(raw) - set(TOP_KEYS)
     if extra:
         raise UserError(f'{where}: unknown key {sorted(extra)[0]!r} (known: {", ".join(TOP_KEYS)})')
-    seed = raw.get('seed', 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 63:
-        raise UserError(f'{where}: seed={seed!r} must be a whole number >= 0')
-    repeats = raw.get('repeats', 1)
-    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 0:
-        raise UserError(f'{where}: repeats={repeats!r} must be a whole number >= 1')
-    if repeats == 0:
-        raise UserError(f'{where}: repeats=0 makes the sweep empty')
+    seed, repeats = _seed_and_repeats(raw, where)
     duration = _seconds(f'{where}: ', 'duration_s', raw.get('duration_s', 1.0))
-    seg = raw.get('segments') or {}
-    if not isinstance(seg, dict):
-        raise UserError(f'{where}: segments must be a mapping with {", ".join(SEGMENT_KEYS)}')
-    extra = set(seg) - set(SEGMENT_KEYS)
-    if extra:
-        raise UserError(f'{where}: unknown key segments.{sorted(extra)[0]} '
-                        f'(known: {", ".join(SEGMENT_KEYS)})')
-    segments = {'length_s': _seconds(f'{where}: ', 'segments.length_s', seg.get('length_s'), True),
-                'hop_s': _seconds(f'{where}: ', 'segments.hop_s', seg.get('hop_s'), True),
-                'skip_s': _seconds(f'{where}: ', 'segments.skip_s', seg.get('skip_s', 0.0), lo_open=False)}
-    channels = raw.get('channels', ['accel_x', 'accel_y', 'speed'])
-    if not isinstance(channels, list) or not channels:
-        raise UserError(f'{where}: channels must be a non-empty list (known: {", ".join(CHANNELS)})')
-    for c in channels:
-        if c not in CHANNELS:
-            raise UserError(f'{where}: unknown channel {c!r} (known: {", ".join(CHANNELS)})')
-    if len(set(channels)) != len(channels):
-        raise UserError(f'{where}: channels lists a channel twice')
+    segments = _segments(raw, where)
+    channels = _channels(raw, where)
     dtype = raw.get('dtype', 'float64')
     if dtype not in DTYPES:
         raise UserError(f'{where}: dtype={dtype!r} must be one of {", ".join(DTYPES)}')
-    scenario = raw.get('scenario', 'default')
-    if not isinstance(scenario, str):
-        raise UserError(f'{where}: scenario must be a built-in scenario name or a .yaml path')
-    if scenario.endswith(('.yaml', '.yml')):
-        scen_path = (Path(base_dir) / scenario).resolve()
-        base = load_config(path=scen_path).data
-    else:
-        base = load_config(scenario=scenario).data
-    base = plain_numbers(base)
-    axes_raw = raw.get('axes') or {}
-    if not isinstance(axes_raw, dict):
-        raise UserError(f'{where}: axes must be a mapping of axis key to values')
-    axes = []
-    for key, value in axes_raw.items():
-        key = str(key)
-        check_axis_key(key)
-        axes.append(parse_axis(key, value))
+    scenario, base = _base_scenario(raw, base_dir, where)
+    axes = _axes(raw, where)
     grid = [a for a in axes if isinstance(a, GridAxis)]
     rand = [a for a in axes if isinstance(a, RandomAxis)]
     n_runs = math.prod(len(a.values) for a in grid) * repeats
@@ -146,6 +108,68 @@ def parse_spec(raw, base_dir='.', where='spec', check_runs=True):
     resolved['fingerprint'] = fingerprint
     runs = expand(resolved, grid, rand) if check_runs else None
     return DatasetSpec(resolved, runs, fingerprint)
+
+
+def _seed_and_repeats(raw, where):
+    seed = raw.get('seed', 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 63:
+        raise UserError(f'{where}: seed={seed!r} must be a whole number >= 0')
+    repeats = raw.get('repeats', 1)
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 0:
+        raise UserError(f'{where}: repeats={repeats!r} must be a whole number >= 1')
+    if repeats == 0:
+        raise UserError(f'{where}: repeats=0 makes the sweep empty')
+    return seed, repeats
+
+
+def _segments(raw, where):
+    seg = raw.get('segments') or {}
+    if not isinstance(seg, dict):
+        raise UserError(f'{where}: segments must be a mapping with {", ".join(SEGMENT_KEYS)}')
+    extra = set(seg) - set(SEGMENT_KEYS)
+    if extra:
+        raise UserError(f'{where}: unknown key segments.{sorted(extra)[0]} '
+                        f'(known: {", ".join(SEGMENT_KEYS)})')
+    return {'length_s': _seconds(f'{where}: ', 'segments.length_s', seg.get('length_s'), True),
+            'hop_s': _seconds(f'{where}: ', 'segments.hop_s', seg.get('hop_s'), True),
+            'skip_s': _seconds(f'{where}: ', 'segments.skip_s', seg.get('skip_s', 0.0), lo_open=False)}
+
+
+def _channels(raw, where):
+    channels = raw.get('channels', ['accel_x', 'accel_y', 'speed'])
+    if not isinstance(channels, list) or not channels:
+        raise UserError(f'{where}: channels must be a non-empty list (known: {", ".join(CHANNELS)})')
+    for c in channels:
+        if c not in CHANNELS:
+            raise UserError(f'{where}: unknown channel {c!r} (known: {", ".join(CHANNELS)})')
+    if len(set(channels)) != len(channels):
+        raise UserError(f'{where}: channels lists a channel twice')
+    return channels
+
+
+def _base_scenario(raw, base_dir, where):
+    """(the scenario as given, its configuration data): a built-in name or a .yaml path from base_dir."""
+    scenario = raw.get('scenario', 'default')
+    if not isinstance(scenario, str):
+        raise UserError(f'{where}: scenario must be a built-in scenario name or a .yaml path')
+    if scenario.endswith(('.yaml', '.yml')):
+        scen_path = (Path(base_dir) / scenario).resolve()
+        base = load_config(path=scen_path).data
+    else:
+        base = load_config(scenario=scenario).data
+    return scenario, plain_numbers(base)
+
+
+def _axes(raw, where):
+    axes_raw = raw.get('axes') or {}
+    if not isinstance(axes_raw, dict):
+        raise UserError(f'{where}: axes must be a mapping of axis key to values')
+    axes = []
+    for key, value in axes_raw.items():
+        key = str(key)
+        check_axis_key(key)
+        axes.append(parse_axis(key, value))
+    return axes
 
 
 def canonical_json(obj):

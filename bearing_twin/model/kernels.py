@@ -35,6 +35,10 @@ S_FX, S_FY, S_FN, S_FNAVG, S_TGEO = range(18, 23)
 S_FILT = 23            # 2 channels x 2 biquads x 2 delay states
 N_STATE = 31
 N_BEARING = 10          # xs, ys, xp, yp, yr and their velocities (offset 8 in the state)
+N_ELECTROMECH = 6       # lsd, lsq, lrd, lrq, omega, theta: the states of the RK4 step
+FLUXES = slice(S_LSD, S_LRQ + 1)
+BEARING = slice(S_XS, S_XS + N_BEARING)
+BEARING_DISPLACEMENTS = slice(S_XS, S_YR + 1)
 X_BLOCK = (0, 2, 5, 7)              # xs, xp, vxs, vxp: bearing-state indices of the x motion
 Y_BLOCK = (1, 3, 4, 6, 8, 9)        # ys, yp, yr, vys, vyp, vyr
 
@@ -43,6 +47,8 @@ OUT_NAMES = ('accel_x', 'accel_y', 'disp_x', 'disp_y', 'speed', 'torque_em', 'to
              'torque_friction', 'current_d', 'current_q', 'theta_e', 'power_in', 'power_out',
              'accel_raw_y', 'supply_hz')
 N_OUT = len(OUT_NAMES)
+(O_ACCEL_X, O_ACCEL_Y, O_DISP_X, O_DISP_Y, O_SPEED, O_TORQUE_EM, O_TORQUE_LOAD, O_TORQUE_FRICTION,
+ O_CURRENT_D, O_CURRENT_Q, O_THETA_E, O_POWER_IN, O_POWER_OUT, O_ACCEL_RAW_Y, O_SUPPLY_HZ) = range(N_OUT)
 
 # --- fault table columns -----------------------------------------------------------------------------
 F_LOC, F_SHAPE, F_ANGLE, F_WIDTH, F_DEPTH, F_ELEM = range(6)
@@ -184,12 +190,18 @@ def contact_forces(prm, dx, dy, cosb, sinb, depth, slope):
 
 
 @njit(cache=True, inline='always')
+def _pedestal_rows(prm, x, o, fx, fy):
+    """Outer-ring (pedestal) acceleration, Eqs (35)-(36); the bearing states are x[o:o + 10]."""
+    ax = (fx - prm[P_CP] * x[o + 7] - prm[P_KP] * x[o + 2]) / prm[P_MP]
+    ay = (fy - (prm[P_CP] + prm[P_CR]) * x[o + 8] - (prm[P_KP] + prm[P_KR]) * x[o + 3]
+          + prm[P_KR] * x[o + 4] + prm[P_CR] * x[o + 9]) / prm[P_MP]
+    return ax, ay
+
+
+@njit(cache=True, inline='always')
 def pedestal_accel(prm, st, fx, fy):
     """Outer-ring acceleration from Eqs (35)-(36), forces at the current state."""
-    ax = (fx - prm[P_CP] * st[S_VXP] - prm[P_KP] * st[S_XP]) / prm[P_MP]
-    ay = (fy - (prm[P_CP] + prm[P_CR]) * st[S_VYP] - (prm[P_KP] + prm[P_KR]) * st[S_YP]
-          + prm[P_KR] * st[S_YR] + prm[P_CR] * st[S_VYR]) / prm[P_MP]
-    return ax, ay
+    return _pedestal_rows(prm, st, S_XS, fx, fy)
 
 
 @njit(cache=True, inline='always')
@@ -239,8 +251,10 @@ def electromech_rhs(prm, y, fe, t_load, fn_sum, t_contact, dy):
 
 @njit(cache=True)
 def bearing_rhs(prm, y, fx, fy, dy):
-    """d/dt of the 10 bearing states (Eqs 35-39), contact forces given (full-model reference only)."""
-    ms, mp, mr = prm[P_MS], prm[P_MP], prm[P_MR]
+    """d/dt of the 10 bearing states (Eqs 35-39), contact forces given: the one statement of the
+    linear structure. The reference integrator calls it; twin.structure_matrices reads the matrices of
+    the twin's exponential integrator off it; the outer-ring rows are _pedestal_rows."""
+    ms, mr = prm[P_MS], prm[P_MR]
     g = prm[P_G]
     # Gravity of the pedestal and resonator goes into their foundation, not through the balls: their
     # coordinates are measured from their own static sag (see twin.structure_matrices).
@@ -248,9 +262,7 @@ def bearing_rhs(prm, y, fx, fy, dy):
         dy[j] = y[5 + j]
     dy[5] = (-fx - prm[P_CS] * y[5] - prm[P_KS] * (y[0] - prm[P_XS0]) + prm[P_FEXTX]) / ms
     dy[6] = (-fy - prm[P_CS] * y[6] - prm[P_KS] * (y[1] - prm[P_YS0]) + prm[P_FEXTY]) / ms - g
-    dy[7] = (fx - prm[P_CP] * y[7] - prm[P_KP] * y[2]) / mp
-    dy[8] = (fy - (prm[P_CP] + prm[P_CR]) * y[8] - (prm[P_KP] + prm[P_KR]) * y[3]
-             + prm[P_KR] * y[4] + prm[P_CR] * y[9]) / mp
+    dy[7], dy[8] = _pedestal_rows(prm, y, 0, fx, fy)
     dy[9] = (-prm[P_CR] * (y[9] - y[8]) - prm[P_KR] * (y[4] - y[3])) / mr
 
 
@@ -320,11 +332,150 @@ def _biquads(sos, zst, base, x):
 
 
 @njit(cache=True)
+def _electromech_step(prm, st, f_set, t_load, dt, y, k1, k2, k3, k4, tmp):
+    """One RK4 step of the electrical and mechanical states, the bearing friction of the last sample
+    held; the supply frequency follows its ramp. Returns the shaft angle before and after, and the new
+    supply frequency."""
+    fe0 = st[S_FE]
+    fe1 = _supply_step(prm, fe0, f_set, dt)
+    fem = 0.5 * (fe0 + fe1)
+    fn = st[S_FNAVG]
+    tc = st[S_TGEO]
+    for j in range(N_ELECTROMECH):
+        y[j] = st[j]
+    electromech_rhs(prm, y, fe0, t_load, fn, tc, k1)
+    for j in range(N_ELECTROMECH):
+        tmp[j] = y[j] + 0.5 * dt * k1[j]
+    electromech_rhs(prm, tmp, fem, t_load, fn, tc, k2)
+    for j in range(N_ELECTROMECH):
+        tmp[j] = y[j] + 0.5 * dt * k2[j]
+    electromech_rhs(prm, tmp, fem, t_load, fn, tc, k3)
+    for j in range(N_ELECTROMECH):
+        tmp[j] = y[j] + dt * k3[j]
+    electromech_rhs(prm, tmp, fe1, t_load, fn, tc, k4)
+    th0 = st[S_TH]
+    for j in range(N_ELECTROMECH):
+        st[j] = y[j] + dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    th1 = st[S_TH]
+    st[S_FE] = fe1
+    st[S_THE] += TWO_PI * fem * dt
+    return th0, th1, fe1
+
+
+@njit(cache=True, inline='always')
+def _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa):
+    """xa = e^{hA} xb + h phi1(hA) (B f0 + g): the linear structure over one sub-step with the forces
+    of its start. The x and y motions are uncoupled in the structure: e^{hA} is two blocks."""
+    for jj in range(4):
+        j = X_BLOCK[jj]
+        acc = etd_g1[j] + etd_b1[j, 0] * fx0
+        for ii in range(4):
+            acc += etd_e[j, X_BLOCK[ii]] * xb[X_BLOCK[ii]]
+        xa[j] = acc
+    for jj in range(6):
+        j = Y_BLOCK[jj]
+        acc = etd_g1[j] + etd_b1[j, 1] * fy0
+        for ii in range(6):
+            acc += etd_e[j, Y_BLOCK[ii]] * xb[Y_BLOCK[ii]]
+        xa[j] = acc
+
+
+@njit(cache=True, inline='always')
+def _etd_correct(etd_b2, xa, dfx, dfy, xb):
+    """xb = xa + h phi2(hA) B (f_a - f0): ETD2RK's correction for the forces' change across the step."""
+    for jj in range(4):
+        j = X_BLOCK[jj]
+        xb[j] = xa[j] + etd_b2[j, 0] * dfx
+    for jj in range(6):
+        j = Y_BLOCK[jj]
+        xb[j] = xa[j] + etd_b2[j, 1] * dfy
+
+
+@njit(cache=True)
+def _bearing_sample(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, th0, th1, offsets, cosb, sinb,
+                    depth, slope, xb, xa):
+    """The bearing over one output sample: n_sub ETD2RK steps, the shaft angle interpolated from th0 to
+    th1. Updates the bearing states, filters and force averages in st; returns the outer-ring
+    acceleration after the sensor's anti-alias filter and the last contact forces."""
+    n_sub = int(prm[P_NSUB])
+    for j in range(N_BEARING):
+        xb[j] = st[S_XS + j]
+    fx0 = st[S_FX]
+    fy0 = st[S_FY]
+    fn_acc = 0.0
+    tc_acc = 0.0
+    ax = 0.0
+    ay = 0.0
+    fx1 = fx0
+    fy1 = fy0
+    fn1 = st[S_FN]
+    for m in range(n_sub):
+        th = th0 + (th1 - th0) * (m + 1) / n_sub
+        ball_geometry(prm, faults, th, offsets, cosb, sinb, depth, slope)
+        _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa)
+        fxa, fya, fna, tca = contact_forces(prm, xa[0] - xa[2], xa[1] - xa[3], cosb, sinb, depth, slope)
+        _etd_correct(etd_b2, xa, fxa - fx0, fya - fy0, xb)
+        fx1, fy1, fn1, tc1 = contact_forces(prm, xb[0] - xb[2], xb[1] - xb[3], cosb, sinb, depth,
+                                            slope)
+        fn_acc += fn1
+        tc_acc += tc1
+        for j in range(N_BEARING):
+            st[S_XS + j] = xb[j]
+        ax, ay = pedestal_accel(prm, st, fx1, fy1)
+        if prm[P_AA] > 0.0:
+            ax = _biquads(sos, st, S_FILT, ax)
+            ay = _biquads(sos, st, S_FILT + 4, ay)
+        fx0 = fx1
+        fy0 = fy1
+    st[S_FX] = fx1
+    st[S_FY] = fy1
+    st[S_FN] = fn1
+    st[S_FNAVG] = fn_acc / n_sub
+    st[S_TGEO] = tc_acc / n_sub
+    return ax, ay, fx1, fy1
+
+
+@njit(cache=True, inline='always')
+def _sensor_noise(seed, idx, sigma):
+    """The seeded white noise of sample idx on x and y (Box-Muller: one pair of uniforms gives both)."""
+    if sigma > 0.0:
+        r = sigma * math.sqrt(-2.0 * math.log(1.0 - hash_uniform(seed + 7, idx, 0)))
+        a = TWO_PI * hash_uniform(seed + 7, idx, 1)
+        return r * math.cos(a), r * math.sin(a)
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def _write_outputs(prm, st, out, k, ax, ay, nx, ny, th1, fe1, t_load, fx1, fy1):
+    """Row k of the outputs: the sensor's acceleration (band-limited ring acceleration, background
+    lines, noise) and the machine's signals."""
+    bg = prm[P_UNBAL]
+    el = prm[P_ELEC]
+    ph = 2.0 * st[S_THE] + 0.7
+    out[k, O_ACCEL_X] = ax + bg * math.cos(th1) + el * math.cos(ph) + nx
+    out[k, O_ACCEL_Y] = ay + bg * math.sin(th1) + el * math.sin(ph) + ny
+    out[k, O_DISP_X] = st[S_XP]
+    out[k, O_DISP_Y] = st[S_YP]
+    out[k, O_SPEED] = st[S_W]
+    isd, isq, ird, irq = _currents(prm, st[S_LSD], st[S_LSQ], st[S_LRD], st[S_LRQ])
+    out[k, O_TORQUE_EM] = 1.5 * prm[P_POLES] * prm[P_LM] * (isq * ird - isd * irq)
+    sgn = _smooth_sign(prm, st[S_W])
+    out[k, O_TORQUE_LOAD] = t_load * sgn
+    out[k, O_TORQUE_FRICTION] = prm[P_MU] * prm[P_RFRIC] * st[S_FNAVG] * sgn + st[S_TGEO]
+    out[k, O_CURRENT_D] = isd
+    out[k, O_CURRENT_Q] = isq
+    out[k, O_THETA_E] = st[S_THE]
+    out[k, O_POWER_IN] = 1.5 * _voltage_peak(prm, fe1) * isd
+    out[k, O_POWER_OUT] = t_load * sgn * st[S_W]
+    out[k, O_ACCEL_RAW_Y] = pedestal_accel(prm, st, fx1, fy1)[1]
+    out[k, O_SUPPLY_HZ] = fe1
+
+
+@njit(cache=True)
 def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, seed, f_set, t_load, out):
     """Advance the twin by n output samples (multirate ETD2/RK4). Writes out[n, N_OUT]; updates st."""
     fs = prm[P_FS]
     dt = 1.0 / fs
-    n_sub = int(prm[P_NSUB])
     nb = int(prm[P_NB])
     offsets = np.empty((5, nb))
     draws = np.full((3, nb), np.nan)
@@ -335,124 +486,22 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
     sinb = np.empty(nb)
     depth = np.empty(nb)
     slope = np.empty(nb)
-    y = np.empty(6)
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
-    tmp = np.empty(6)
+    y = np.empty(N_ELECTROMECH)
+    k1 = np.empty(N_ELECTROMECH)
+    k2 = np.empty(N_ELECTROMECH)
+    k3 = np.empty(N_ELECTROMECH)
+    k4 = np.empty(N_ELECTROMECH)
+    tmp = np.empty(N_ELECTROMECH)
     xb = np.empty(N_BEARING)
     xa = np.empty(N_BEARING)
     sigma = prm[P_NOISE] * math.sqrt(fs / 2.0)
     for k in range(n):
-        # --- electrical and mechanical: one RK4 step with the bearing friction of the last sample held
-        fe0 = st[S_FE]
-        fe1 = _supply_step(prm, fe0, f_set, dt)
-        fem = 0.5 * (fe0 + fe1)
-        fn = st[S_FNAVG]
-        tc = st[S_TGEO]
-        for j in range(6):
-            y[j] = st[j]
-        electromech_rhs(prm, y, fe0, t_load, fn, tc, k1)
-        for j in range(6):
-            tmp[j] = y[j] + 0.5 * dt * k1[j]
-        electromech_rhs(prm, tmp, fem, t_load, fn, tc, k2)
-        for j in range(6):
-            tmp[j] = y[j] + 0.5 * dt * k2[j]
-        electromech_rhs(prm, tmp, fem, t_load, fn, tc, k3)
-        for j in range(6):
-            tmp[j] = y[j] + dt * k3[j]
-        electromech_rhs(prm, tmp, fe1, t_load, fn, tc, k4)
-        th0 = st[S_TH]
-        for j in range(6):
-            st[j] = y[j] + dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-        th1 = st[S_TH]
-        st[S_FE] = fe1
-        st[S_THE] += TWO_PI * fem * dt
-        # --- bearing: n_sub ETD2RK steps, shaft angle interpolated across the sample
+        th0, th1, fe1 = _electromech_step(prm, st, f_set, t_load, dt, y, k1, k2, k3, k4, tmp)
         _ball_offsets_cached(prm, seed, th0, offsets, draws)
-        for j in range(N_BEARING):
-            xb[j] = st[8 + j]
-        fx0 = st[S_FX]
-        fy0 = st[S_FY]
-        fn_acc = 0.0
-        tc_acc = 0.0
-        ax = 0.0
-        ay = 0.0
-        fx1 = fx0
-        fy1 = fy0
-        fn1 = st[S_FN]
-        for m in range(n_sub):
-            th = th0 + (th1 - th0) * (m + 1) / n_sub
-            ball_geometry(prm, faults, th, offsets, cosb, sinb, depth, slope)
-            # x and y motions are uncoupled in the linear structure: e^{hA} is two blocks
-            for jj in range(4):
-                j = X_BLOCK[jj]
-                acc = etd_g1[j] + etd_b1[j, 0] * fx0
-                for ii in range(4):
-                    acc += etd_e[j, X_BLOCK[ii]] * xb[X_BLOCK[ii]]
-                xa[j] = acc
-            for jj in range(6):
-                j = Y_BLOCK[jj]
-                acc = etd_g1[j] + etd_b1[j, 1] * fy0
-                for ii in range(6):
-                    acc += etd_e[j, Y_BLOCK[ii]] * xb[Y_BLOCK[ii]]
-                xa[j] = acc
-            fxa, fya, fna, tca = contact_forces(prm, xa[0] - xa[2], xa[1] - xa[3], cosb, sinb, depth, slope)
-            for jj in range(4):
-                j = X_BLOCK[jj]
-                xb[j] = xa[j] + etd_b2[j, 0] * (fxa - fx0)
-            for jj in range(6):
-                j = Y_BLOCK[jj]
-                xb[j] = xa[j] + etd_b2[j, 1] * (fya - fy0)
-            fx1, fy1, fn1, tc1 = contact_forces(prm, xb[0] - xb[2], xb[1] - xb[3], cosb, sinb, depth,
-                                                slope)
-            fn_acc += fn1
-            tc_acc += tc1
-            for j in range(N_BEARING):
-                st[8 + j] = xb[j]
-            ax, ay = pedestal_accel(prm, st, fx1, fy1)
-            if prm[P_AA] > 0.0:
-                ax = _biquads(sos, st, S_FILT, ax)
-                ay = _biquads(sos, st, S_FILT + 4, ay)
-            fx0 = fx1
-            fy0 = fy1
-        st[S_FX] = fx1
-        st[S_FY] = fy1
-        st[S_FN] = fn1
-        st[S_FNAVG] = fn_acc / n_sub
-        st[S_TGEO] = tc_acc / n_sub
-        # --- sensor: band-limited ring acceleration, background lines, seeded noise by sample index
-        idx = sample0 + k
-        bg = prm[P_UNBAL]
-        el = prm[P_ELEC]
-        if sigma > 0.0:
-            # Box-Muller: one pair of uniforms gives the independent x and y noise of this sample
-            r = sigma * math.sqrt(-2.0 * math.log(1.0 - hash_uniform(seed + 7, idx, 0)))
-            a = TWO_PI * hash_uniform(seed + 7, idx, 1)
-            nx = r * math.cos(a)
-            ny = r * math.sin(a)
-        else:
-            nx = 0.0
-            ny = 0.0
-        ph = 2.0 * st[S_THE] + 0.7
-        out[k, 0] = ax + bg * math.cos(th1) + el * math.cos(ph) + nx
-        out[k, 1] = ay + bg * math.sin(th1) + el * math.sin(ph) + ny
-        out[k, 2] = st[S_XP]
-        out[k, 3] = st[S_YP]
-        out[k, 4] = st[S_W]
-        isd, isq, ird, irq = _currents(prm, st[S_LSD], st[S_LSQ], st[S_LRD], st[S_LRQ])
-        out[k, 5] = 1.5 * prm[P_POLES] * prm[P_LM] * (isq * ird - isd * irq)
-        sgn = _smooth_sign(prm, st[S_W])
-        out[k, 6] = t_load * sgn
-        out[k, 7] = prm[P_MU] * prm[P_RFRIC] * st[S_FNAVG] * sgn + st[S_TGEO]
-        out[k, 8] = isd
-        out[k, 9] = isq
-        out[k, 10] = st[S_THE]
-        out[k, 11] = 1.5 * _voltage_peak(prm, fe1) * isd
-        out[k, 12] = t_load * sgn * st[S_W]
-        out[k, 13] = pedestal_accel(prm, st, fx1, fy1)[1]
-        out[k, 14] = fe1
+        ax, ay, fx1, fy1 = _bearing_sample(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, th0, th1,
+                                           offsets, cosb, sinb, depth, slope, xb, xa)
+        nx, ny = _sensor_noise(seed, sample0 + k, sigma)
+        _write_outputs(prm, st, out, k, ax, ay, nx, ny, th1, fe1, t_load, fx1, fy1)
 
 
 @njit(cache=True)
@@ -495,10 +544,10 @@ def run_reference(prm, faults, st, n, n_ref, seed, f_set, t_load, out):
     k2 = np.empty(16)
     k3 = np.empty(16)
     k4 = np.empty(16)
-    for j in range(6):
+    for j in range(N_ELECTROMECH):
         y[j] = st[j]
-    for j in range(10):
-        y[6 + j] = st[8 + j]
+    for j in range(N_BEARING):
+        y[N_ELECTROMECH + j] = st[S_XS + j]
     fe = st[S_FE]
     for k in range(n):
         fn_acc = 0.0
@@ -527,8 +576,8 @@ def run_reference(prm, faults, st, n, n_ref, seed, f_set, t_load, out):
         out[k, 1] = tmp[6 + 7]
         out[k, 2] = y[4]
         out[k, 3] = prm[P_MU] * prm[P_RFRIC] * fn_acc / n_ref * _smooth_sign(prm, y[4]) + tc_acc / n_ref
-    for j in range(6):
+    for j in range(N_ELECTROMECH):
         st[j] = y[j]
-    for j in range(10):
-        st[8 + j] = y[6 + j]
+    for j in range(N_BEARING):
+        st[S_XS + j] = y[N_ELECTROMECH + j]
     st[S_FE] = fe

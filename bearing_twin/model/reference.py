@@ -132,10 +132,11 @@ def _slope(shape, u):
 def solve_ivp_run(config, n_samples, method='RK45', rtol=1e-6, atol=1e-12, max_step=2e-6):
     twin = Twin(_ideal(config))
     model = NumpyModel(twin)
-    y0 = np.concatenate([twin._state[:6], twin._state[8:18]])
+    y0 = np.concatenate([twin._state[:K.N_ELECTROMECH], twin._state[K.BEARING]])
     fs = twin.sample_rate_hz
     t_eval = np.arange(1, n_samples + 1) / fs
     sol = solve_ivp(model.rhs, (0.0, t_eval[-1]), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                     max_step=max_step)
-    acc = np.array([model.rhs(t, sol.y[:, k])[6 + 8] for k, t in enumerate(t_eval)])
+    vyp = K.N_ELECTROMECH + K.S_VYP - K.S_XS           # the outer ring's y velocity in the 16 states
+    acc = np.array([model.rhs(t, sol.y[:, k])[vyp] for k, t in enumerate(t_eval)])
     return {'accel_y': acc, 'speed': sol.y[4], 'nfev': sol.nfev, 'success': sol.success}

@@ -21,6 +21,12 @@ GRAVITY_M_S2 = 9.80665
 MAX_SPEED_RAD_S = 6000 * 2 * math.pi / 60
 MAX_SANE_SPEED = 10 * MAX_SPEED_RAD_S
 MAX_SANE_DISPLACEMENT_M = 1e-2      # a bearing moving a centimetre has diverged
+STATIC_TOLERANCE_M_S2 = 1e-6         # residual acceleration of an accepted static equilibrium
+# what Twin.advance returns, in this order (the order of the arrays in `simulate`'s .npz): the kernel's
+# outputs (kernels.OUT_NAMES) with the dq currents and the supply angle turned into phase currents
+SIGNAL_NAMES = ('t', 'accel_x', 'accel_y', 'disp_x', 'disp_y', 'speed', 'speed_setpoint', 'torque_em',
+                'torque_load', 'torque_friction', 'current_a', 'current_b', 'current_c', 'power_in',
+                'power_out', 'accel_raw_y', 'supply_hz')
 
 
 def parameter_vector(cfg):
@@ -72,21 +78,26 @@ def structure_matrices(p):
     position (P_XS0, P_YS0), so that the static radial load (shaft weight + external load) passes
     through this bearing, as on the paper's rig where the shaft is carried by the examined bearing.
     Without them the pedestal sags 4.9 um, the shaft 0.4 um, and the clearance is never closed.
+
+    The matrices are read off kernels.bearing_rhs, where the equations are written once: A's columns
+    are its response to unit states, B's to unit forces, with the constant terms (shaft rest position,
+    external load, gravity) set to zero; g is its response to the zero state. Each coefficient is a
+    single product or quotient there, so these are the exact coefficients, bit for bit.
     """
-    a = np.zeros((10, 10))
-    a[:5, 5:] = np.eye(5)
-    ms, mp, mr = p[K.P_MS], p[K.P_MP], p[K.P_MR]
-    ks, cs, kp, cp, kr, cr = p[K.P_KS], p[K.P_CS], p[K.P_KP], p[K.P_CP], p[K.P_KR], p[K.P_CR]
-    a[5, 0], a[5, 5] = -ks / ms, -cs / ms
-    a[6, 1], a[6, 6] = -ks / ms, -cs / ms
-    a[7, 2], a[7, 7] = -kp / mp, -cp / mp
-    a[8, 3], a[8, 8], a[8, 4], a[8, 9] = -(kp + kr) / mp, -(cp + cr) / mp, kr / mp, cr / mp
-    a[9, 4], a[9, 9], a[9, 3], a[9, 8] = -kr / mr, -cr / mr, kr / mr, cr / mr
-    b = np.zeros((10, 2))
-    b[5, 0], b[6, 1], b[7, 0], b[8, 1] = -1 / ms, -1 / ms, 1 / mp, 1 / mp
-    g = np.zeros(10)
-    g[5] = (p[K.P_FEXTX] + ks * p[K.P_XS0]) / ms
-    g[6] = (p[K.P_FEXTY] + ks * p[K.P_YS0]) / ms - p[K.P_G]
+    n = K.N_BEARING
+    linear = p.copy()
+    linear[[K.P_XS0, K.P_YS0, K.P_FEXTX, K.P_FEXTY, K.P_G]] = 0.0
+    a, b, g = np.zeros((n, n)), np.zeros((n, 2)), np.zeros(n)
+    zero, unit = np.zeros(n), np.zeros(n)
+    for j in range(n):
+        unit[:] = 0.0
+        unit[j] = 1.0
+        K.bearing_rhs(linear, unit, 0.0, 0.0, a[:, j])
+    K.bearing_rhs(linear, zero, 1.0, 0.0, b[:, 0])
+    K.bearing_rhs(linear, zero, 0.0, 1.0, b[:, 1])
+    K.bearing_rhs(p, zero, 0.0, 0.0, g)
+    for m in (a, b, g):
+        m += 0.0                    # -0.0 where a zero state met a negative coefficient: make it 0.0
     return a, b, g
 
 
@@ -128,7 +139,12 @@ def static_bearing_state(p, faults, theta_shaft, seed, shaft_support=True):
         return (a @ x + b @ np.array([fx, fy]) + g)[5:] * 1e3
 
     guess = np.array([0.0, -2e-6 - p[K.P_CLEAR], 0.0, -1e-7, -1e-7])
-    x5, _, ok, _ = fsolve(residual, guess, xtol=1e-14, full_output=True)
+    x5, _, ok, message = fsolve(residual, guess, xtol=1e-14, full_output=True)
+    # fsolve often stops on its (unreachable) xtol with the residual at rounding level, 1e-13 m/s^2:
+    # converged. A residual acceleration above STATIC_TOLERANCE_M_S2 is a failed solve.
+    if ok != 1 and not np.max(np.abs(residual(x5))) * 1e-3 < STATIC_TOLERANCE_M_S2:
+        raise UserError(f'the bearing finds no static equilibrium with this configuration (fsolve: '
+                        f'{" ".join(str(message).split())}); check the structure, clearance and loads')
     x = np.concatenate([x5, np.zeros(5)])
     fx, fy, fn, _ = K.contact_forces(p, x[0] - x[2], x[1] - x[3], cosb, sinb, depth, slope)
     return x, (fx, fy, fn)
@@ -181,9 +197,9 @@ class Twin:
             omega = cfg.initial_speed_rad_s
             fe = motor.pole_pairs * omega / (2 * math.pi)
         if fe > 0:
-            st[K.S_LSD:K.S_LRQ + 1] = dq_steady_state(motor, fe, omega)
+            st[K.FLUXES] = dq_steady_state(motor, fe, omega)
         st[K.S_W], st[K.S_FE] = omega, fe
-        st[8:18] = x
+        st[K.BEARING] = x
         st[K.S_FX], st[K.S_FY], st[K.S_FN], st[K.S_FNAVG] = fx, fy, fn, fn
         return st
 
@@ -228,7 +244,7 @@ class Twin:
         """Finite, and physically possible: a diverging integration can stay finite for a while."""
         st = self._state
         return (np.all(np.isfinite(st)) and np.all(np.isfinite(out)) and abs(st[K.S_W]) < MAX_SANE_SPEED
-                and np.all(np.abs(st[8:13]) < MAX_SANE_DISPLACEMENT_M))
+                and np.all(np.abs(st[K.BEARING_DISPLACEMENTS]) < MAX_SANE_DISPLACEMENT_M))
 
     def _recover(self, n, out):
         """A failed chunk: go back to the last good state with the bearing re-seated statically and run
@@ -242,7 +258,7 @@ class Twin:
             else:
                 self._state[:] = self._initial_state(self.config_obj)
             x, (fx, fy, fn) = static_bearing_state(self._prm, self._faults, self._state[K.S_TH], self._seed)
-            self._state[8:18] = x
+            self._state[K.BEARING] = x
             self._state[K.S_FX:K.S_TGEO + 1] = fx, fy, fn, fn, 0.0
             self._state[K.S_FILT:] = 0.0
             self._run(n, out)
@@ -254,16 +270,11 @@ class Twin:
     def _named(self, out, n):
         t = (self._sample + 1 + np.arange(n)) / self._prm[K.P_FS]
         self._sample += n
-        ia, ib, ic = abc_currents(out[:, 8], out[:, 9], out[:, 10])
-        return {
-            't': t, 'accel_x': out[:, 0].copy(), 'accel_y': out[:, 1].copy(),
-            'disp_x': out[:, 2].copy(), 'disp_y': out[:, 3].copy(), 'speed': out[:, 4].copy(),
-            'speed_setpoint': np.full(n, self._setpoint), 'torque_em': out[:, 5].copy(),
-            'torque_load': out[:, 6].copy(), 'torque_friction': out[:, 7].copy(),
-            'current_a': ia, 'current_b': ib, 'current_c': ic,
-            'power_in': out[:, 11].copy(), 'power_out': out[:, 12].copy(),
-            'accel_raw_y': out[:, 13].copy(), 'supply_hz': out[:, 14].copy(),
-        }
+        cols = dict(zip(K.OUT_NAMES, out.T))
+        ia, ib, ic = abc_currents(cols['current_d'], cols['current_q'], cols['theta_e'])
+        derived = {'t': t, 'speed_setpoint': np.full(n, self._setpoint),
+                   'current_a': ia, 'current_b': ib, 'current_c': ic}
+        return {k: derived[k] if k in derived else cols[k].copy() for k in SIGNAL_NAMES}
 
     # ---- read-only views --------------------------------------------------------------------------------
     @property

@@ -201,6 +201,8 @@ def detector_settings(values: dict):
     from bearing_twin.analysis.detector import DetectorSettings
     try:
         return DetectorSettings(**values)
+    except UserError:
+        raise                           # already names the parameter
     except (TypeError, ValueError) as exc:
         raise UserError(f'detector: {exc}') from None
 

@@ -87,15 +87,8 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
     if rrd_path is not None:
         check_rrd_path(rrd_path)
     bag = open_bag(bag_path)
-    vib = _topic(bag, 'vibration', namespace, required=True)
-    if bag.topics[vib].type != TOPICS['vibration'].type:
-        raise UserError(f'{bag_path}: topic {vib} has type {bag.topics[vib].type}, expected '
-                        f'{TOPICS["vibration"].type}')
-    topics = {'vibration': vib}
-    for key in ('signals', 'speed', 'envelope_spectrum', 'diagnostics'):
-        name = _topic(bag, key, namespace)
-        if name is not None:
-            topics[key] = name
+    topics = _bag_topics(bag, namespace)
+    vib = topics['vibration']
     meta = _metadata(bag_path)
     if bearing is not None:
         geometry(bearing)           # an unknown designation fails before anything is written
@@ -104,73 +97,111 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
     rec = open_recording(save=str(rrd_path) if rrd_path else None, spawn=spawn,
                          recording_id=_recording_id(bag_path), name=bag_path.name)
     log = TwinLogger(rec, batch_s=BAG_BATCH_S, n_harmonics=n_harmonics)
-    by_topic = {v: k for k, v in topics.items()}
-    blocks, speeds, spectra, field = [], [], [], None
-    verdict_bearing, last_shaft = None, {}
-    for raw in bag.messages(topics=list(topics.values())):
-        key = by_topic[raw.topic]
-        msg = deserialize(bag, raw)
-        if key == 'vibration':
-            stamp, cols = pointcloud_arrays(msg)
-            if 't_offset' not in cols:
-                raise UserError(f'{bag_path}: {vib} messages have no t_offset field (fields: '
-                                f'{", ".join(cols)}); the samples cannot be placed in time')
-            log.vibration(stamp, cols)
-            field = field or vibration_axis(bag_path, cols, channel)
-            t_off = cols['t_offset']
-            if field in cols and t_off.size >= 2:
-                blocks.append((stamp, (t_off.size - 1) / float(t_off[-1] - t_off[0]), cols[field]))
-        elif key == 'signals':
-            stamp, cols = pointcloud_arrays(msg)
-            log.signals(stamp, cols)
-        elif key == 'speed':
-            stamp = stamp_to_ns(msg.header.stamp)
-            speeds.append((stamp, float(msg.twist.angular.z)))
-            if 'signals' not in topics:      # as the bridge: the chunk means only where no signals are
-                log.speed_mean(stamp, msg.twist.angular.z)
-        elif key == 'envelope_spectrum':
-            stamp, cols = pointcloud_arrays(msg)
-            spectra.append((stamp, cols['frequency'], cols['amplitude']))
-        else:
-            stamp = stamp_to_ns(msg.header.stamp)
-            for st in map(status_of, msg.status):
-                # the analysis' verdicts and the twin's health; not the bridge's or other nodes' statuses
-                if st.kind not in ('bearing', 'twin') or not belongs(st, ns):
-                    continue
-                log.status(stamp, st)
-                if st.kind == 'bearing' and st.number('shaft_hz'):
-                    end = st.values.get('window_end_ns', '')
-                    last_shaft[int(end) if end.isdigit() else stamp] = st.number('shaft_hz')
-                    verdict_bearing = verdict_bearing or st.values.get('bearing') or None
+    replay = _Replay(bag, topics, log, ns, channel)
+    replay.run()
     log.flush()
     if bearing is None:
-        bearing = verdict_bearing or _recorded_bearing(meta) or (
+        bearing = replay.verdict_bearing or _recorded_bearing(meta) or (
             IMPORTED_BEARING if 'bearing_twin_import' in meta else DEFAULT_BEARING)
-    geom = geometry(bearing)
     analysed = not log.verdicts
-    notes = []
+    notes = _log_verdicts_and_spectra(log, replay, geometry(bearing), bearing, analysed, rpm)
+    rec.flush()
+    rec.disconnect()
+    blocks = replay.blocks
+    return {'bag': str(bag_path), 'rrd': str(rrd_path) if rrd_path else None, 'bearing': bearing,
+            'namespace': ns, 'duration_s': sum(len(b[2]) / b[1] for b in blocks), 'rows': dict(log.rows),
+            'spectra': log.spectra,
+            'verdicts': log.verdicts, 'verdicts_from': 'analysis of the bag' if analysed else 'the bag',
+            'analysis_channel': replay.field, 'notes': notes, 'seconds': time.perf_counter() - t0}
+
+
+def _bag_topics(bag, namespace) -> dict:
+    """{topic key: recorded name} of the topics shown; the vibration is required and must be a cloud."""
+    vib = _topic(bag, 'vibration', namespace, required=True)
+    if bag.topics[vib].type != TOPICS['vibration'].type:
+        raise UserError(f'{bag.path}: topic {vib} has type {bag.topics[vib].type}, expected '
+                        f'{TOPICS["vibration"].type}')
+    topics = {'vibration': vib}
+    for key in ('signals', 'speed', 'envelope_spectrum', 'diagnostics'):
+        name = _topic(bag, key, namespace)
+        if name is not None:
+            topics[key] = name
+    return topics
+
+
+class _Replay:
+    """One pass over the bag in log-time order: everything to the logger, and what the analysis needs
+    afterwards kept (vibration blocks, speeds, recorded spectra, the shaft speed of each verdict)."""
+
+    def __init__(self, bag, topics, log, ns, channel):
+        self.bag, self.topics, self.log, self.ns, self.channel = bag, topics, log, ns, channel
+        self.blocks, self.speeds, self.spectra, self.field = [], [], [], None
+        self.verdict_bearing, self.last_shaft = None, {}
+
+    def run(self):
+        by_topic = {v: k for k, v in self.topics.items()}
+        handlers = {'vibration': self._vibration, 'signals': self._signals, 'speed': self._speed,
+                    'envelope_spectrum': self._spectrum, 'diagnostics': self._diagnostics}
+        for raw in self.bag.messages(topics=list(self.topics.values())):
+            handlers[by_topic[raw.topic]](deserialize(self.bag, raw))
+
+    def _vibration(self, msg):
+        stamp, cols = pointcloud_arrays(msg)
+        if 't_offset' not in cols:
+            raise UserError(f'{self.bag.path}: {self.topics["vibration"]} messages have no t_offset field '
+                            f'(fields: {", ".join(cols)}); the samples cannot be placed in time')
+        self.log.vibration(stamp, cols)
+        self.field = self.field or vibration_axis(self.bag.path, cols, self.channel)
+        t_off = cols['t_offset']
+        if self.field in cols and t_off.size >= 2:
+            self.blocks.append((stamp, (t_off.size - 1) / float(t_off[-1] - t_off[0]), cols[self.field]))
+
+    def _signals(self, msg):
+        self.log.signals(*pointcloud_arrays(msg))
+
+    def _speed(self, msg):
+        stamp = stamp_to_ns(msg.header.stamp)
+        self.speeds.append((stamp, float(msg.twist.angular.z)))
+        if 'signals' not in self.topics:      # as the bridge: the chunk means only where no signals are
+            self.log.speed_mean(stamp, msg.twist.angular.z)
+
+    def _spectrum(self, msg):
+        stamp, cols = pointcloud_arrays(msg)
+        self.spectra.append((stamp, cols['frequency'], cols['amplitude']))
+
+    def _diagnostics(self, msg):
+        stamp = stamp_to_ns(msg.header.stamp)
+        for st in map(status_of, msg.status):
+            # the analysis' verdicts and the twin's health; not the bridge's or other nodes' statuses
+            if st.kind not in ('bearing', 'twin') or not belongs(st, self.ns):
+                continue
+            self.log.status(stamp, st)
+            if st.kind == 'bearing' and st.number('shaft_hz'):
+                end = st.values.get('window_end_ns', '')
+                self.last_shaft[int(end) if end.isdigit() else stamp] = st.number('shaft_hz')
+                self.verdict_bearing = self.verdict_bearing or st.values.get('bearing') or None
+
+
+def _log_verdicts_and_spectra(log, replay, geom, bearing, analysed, rpm) -> list:
+    """The bag's own spectra, or (a bag without verdicts) the analysis of its vibration; the notes."""
+    blocks, speeds, notes = replay.blocks, replay.speeds, []
     if analysed and blocks and not speeds:
         if rpm is not None:
             speeds = [(blocks[0][0], rpm * 2 * math.pi / 60)]
         else:
             notes.append(f'no {TOPICS["speed"].name} in the bag: no analysis (give --rpm)')
     if not blocks:
-        notes.append(f'no vibration samples on {vib}')
+        notes.append(f'no vibration samples on {replay.topics["vibration"]}')
     if analysed and blocks and speeds:
-        for r in analyse_blocks(blocks, speeds, geom, bearing, status_name=f'{ns}/bearing'):
+        for r in analyse_blocks(blocks, speeds, geom, bearing, status_name=f'{replay.ns}/bearing'):
             log.status(r.stamp_ns, r.status)
             if r.spectrum is not None:
                 log.spectrum(r.stamp_ns, r.spectrum[0], r.spectrum[1], geom, r.shaft_hz)
     else:
-        for stamp, freq, amp in spectra:
+        last_shaft = replay.last_shaft
+        for stamp, freq, amp in replay.spectra:
             # the verdict of the same window carries its shaft speed (same stamp), else the one before
             earlier = [s for s in last_shaft if s <= stamp] or sorted(last_shaft)[:1]
             shaft = last_shaft[max(earlier)] if earlier else None
             log.spectrum(stamp, freq, amp, geom, shaft)
-    rec.flush()
-    rec.disconnect()
-    return {'bag': str(bag_path), 'rrd': str(rrd_path) if rrd_path else None, 'bearing': bearing,
-            'namespace': ns, 'duration_s': sum(len(b[2]) / b[1] for b in blocks), 'rows': dict(log.rows),
-            'spectra': log.spectra,
-            'verdicts': log.verdicts, 'verdicts_from': 'analysis of the bag' if analysed else 'the bag',
-            'analysis_channel': field, 'notes': notes, 'seconds': time.perf_counter() - t0}
+    return notes
