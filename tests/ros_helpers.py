@@ -14,7 +14,7 @@ pytest.importorskip('rclpy')
 
 from bearing_twin.ros.launch import Monitor, NodeSet, NodeSpec, ros_environment  # noqa: E402
 
-DISCOVERY_TIMEOUT_S = 20.0   # 1 run in 7 takes 2.6 s to discover here (ROS_NOTES); the box is shared
+DISCOVERY_TIMEOUT_S = 20.0   # 1 run in 7 takes 2.6 s to discover here (docs/ros.md); the box is shared
 OK, WARN, ERROR = b'\x00', b'\x01', b'\x02'
 
 

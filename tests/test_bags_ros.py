@@ -20,7 +20,7 @@ from bearing_twin.model.config import load_config
 from bearing_twin.model.twin import Twin
 
 pytest.importorskip('rclpy')
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 TWIN_TOPICS = ['/bearing/vibration', '/motor/speed', '/motor/torque', '/bearing/friction_torque',
                '/motor/signals']
 

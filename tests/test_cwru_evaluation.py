@@ -8,6 +8,7 @@ from bearing_twin.analysis.evaluation import cwru_records, evaluate, format_repo
 
 CWRU = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru'
 pytestmark = [pytest.mark.slow,          # the analysis of every record of the real subset
+              pytest.mark.timeout(300),   # the module's evaluation took 44 s here under load
               pytest.mark.skipif(not (CWRU / 'catalog.csv').is_file(),
                                  reason=f'CWRU development subset not found at {CWRU}')]
 

@@ -11,7 +11,7 @@ from bearing_twin.model.faults import Fault, spall_depth_max
 
 
 def test_eq49_depth_for_1mm_spall_and_6p76mm_ball():
-    # 0.0371868 mm: 0.03718 as MODEL_NOTES prints it (Table 1 prints 0.03715)
+    # 0.0371868 mm: 0.03718 truncated (Table 1 prints 0.03715)
     assert 0.03718 <= spall_depth_max(1e-3, 6.76e-3) * 1e3 < 0.03719
 
 

@@ -50,6 +50,7 @@ def test_reference_itself_converged(cfg, reference):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(300)     # 54 s here under load; the 120 s default would cut it on a busier machine
 def test_independent_numpy_model_agrees(cfg, reference):
     """solve_ivp on a separate numpy implementation of the same equations (20 ms, tight tolerances)."""
     ivp = solve_ivp_run(cfg, 1000, method='DOP853', rtol=1e-8, atol=1e-13, max_step=2e-6)

@@ -1,5 +1,5 @@
 """The vibration the model produces carries each fault's signature at the right frequency (paper Sec. 4,
-Figs 18-20; MODEL_NOTES 3): two speeds, both geometries, through the default (noisy) sensor."""
+Figs 18-20; docs/model.md on Eq. 50): two speeds, both geometries, through the default (noisy) sensor."""
 import math
 
 import numpy as np

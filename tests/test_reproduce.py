@@ -15,7 +15,8 @@ from bearing_twin.cli.main import main
 from bearing_twin.reproduce import inner_race_ratio, table1
 from bearing_twin.reproduce.runs import Context, Durations
 
-pytestmark = pytest.mark.slow          # the paper reproduction runs
+pytestmark = [pytest.mark.slow,         # the paper reproduction runs
+              pytest.mark.timeout(300)]   # the report took 26 s here under load
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
 
@@ -66,7 +67,7 @@ def test_rectangular_outer_race_spall_gives_the_largest_response(report):
 
 def test_startup_lag_follows_the_friction_torque(report):
     v = report[1]['startup']['values']
-    # the model's additional friction is far below the paper's 0.036 N m (MODEL_NOTES): < 10 % of the
+    # the model's additional friction is far below the paper's 0.036 N m (docs/model.md): < 10 % of the
     # healthy Eq. (45) friction, which is itself 70x below the paper's figure
     assert abs(v['additional_friction_n_m']) < 0.1 * v['friction_healthy_n_m']
     assert v['friction_healthy_n_m'] < 0.036 / 50
@@ -84,7 +85,7 @@ def test_startup_lag_follows_the_friction_torque(report):
 def test_envelope_lines_at_the_fault_frequencies(report, case):
     r = report[1]['envelope_spectra']['values']['cases'][case]
     for h in r['harmonics']:
-        assert abs(h['rel_error']) < 0.015, h          # the tolerance: within 1.5 %
+        assert abs(h['rel_error']) < 0.015, h          # within 1.5 % (PEAK_TOLERANCE)
         assert h['height_db'] > 15, h
     if r['location'] == 'inner_race':
         assert min(r['sidebands_db']) > 10             # +- shaft frequency: load-zone modulation

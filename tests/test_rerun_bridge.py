@@ -12,7 +12,7 @@ import sys
 import pytest
 
 pytest.importorskip('rclpy')
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 from bearing_twin.cli.bench_rerun import (DiagnosticsProbe, follow_twin, start_bridge,  # noqa: E402
                                           stop_bridge)
@@ -24,6 +24,7 @@ FOLLOW_S = 30.0
 CHUNKS_PER_S = 50            # the twin publishes one 20 ms chunk per topic at 50 Hz
 
 
+@pytest.mark.timeout(300)     # 39 s here under load; the 120 s default would cut it on a busier machine
 def test_bridge_keeps_up_with_the_real_time_twin_for_30_s(tmp_path, monkeypatch):
     monkeypatch.setenv('ROS_LOG_DIR', str(tmp_path / 'ros_log'))
     f = follow_twin(FOLLOW_S, tmp_path)

@@ -30,6 +30,7 @@ def verdicts(w, after=0):
             if any(kv.key == 'verdict' for kv in s.values)]
 
 
+@pytest.mark.timeout(300)     # 20 s here under load; the 120 s default would cut it on a busier machine
 def test_healthy_run_of_20_s_raises_no_fault_flag(world):
     w = world
     start = verdicts(w)[0][1]['window_end_ns']

@@ -106,6 +106,7 @@ def test_unknown_bearing_stops_the_node_with_one_fatal_line(tmp_path):
         w.close()
 
 
+@pytest.mark.timeout(300)     # 31 s here under load; the 120 s default would cut it on a busier machine
 def test_analysis_node_on_a_bag_replayed_by_the_player(tmp_path):
     """The whole path a user takes: `bearing-twin import` a recording, the player, the analysis node."""
     import subprocess

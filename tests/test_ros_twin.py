@@ -132,6 +132,7 @@ def test_non_finite_commands_are_ignored_and_reported(world):
     assert all(math.isfinite(m.twist.angular.z) for m in w.speed[-10:])
 
 
+@pytest.mark.timeout(300)     # 24 s here under load; the 120 s default would cut it on a busier machine
 def test_stamps_are_contiguous_over_30_s(world):
     """No dropped, repeated or shifted sample: each chunk starts where the previous one ended."""
     from bearing_twin.wire.messages import pointcloud_arrays, stamp_to_ns

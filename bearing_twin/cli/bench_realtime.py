@@ -1,4 +1,4 @@
-"""`bearing-twin bench-realtime`: twin + analysis in real time for a while, and the figures of issue 4.
+"""`bearing-twin bench-realtime`: twin + analysis in real time for a while, and the figures of docs/ros.md.
 
 The nodes run as separate processes, as in production; this process only listens (vibration stamps,
 /diagnostics) and toggles an outer-race spall through the twin's `faults` parameter every --cycle

@@ -5,7 +5,7 @@ Angular width: a spall of length s on a raceway of radius r spans s / r (r = the
 circumference. Depth: at most Eq. (49), h = d/2 - sqrt(d^2/4 - s^2/4), the depth a ball of diameter d can
 reach into a gap of length s. Profiles are normalised to u in [0, 1] across the spall:
 rectangular 1, triangular 1 - |2u - 1| (Eqs 46-47), parabolic 4u(1 - u) (Eq. 48 with the sign that
-removes material, MODEL_NOTES).
+removes material; the printed one makes a bump, docs/model.md).
 """
 from dataclasses import dataclass, asdict
 import math

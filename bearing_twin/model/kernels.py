@@ -1,9 +1,9 @@
 """Compiled right-hand sides and integrators of the coupled motor-bearing model (numba).
 
 Equations: induction machine in the supply-synchronous dq frame (paper Eqs 5-6, 22, 27 with the sign of
-Eq. 6 for the rotor q flux, MODEL_NOTES 1), torque balance Eq. (28) with the bearing friction of Eq. (45),
+Eq. 6 for the rotor q flux, docs/model.md), torque balance Eq. (28) with the bearing friction of Eq. (45),
 5-DOF bearing Eqs (35)-(39) with Hertz contacts Eqs (40)-(44) (no tension in a contact), spall depth
-Eqs (46)-(49), inner-race spall turning with the shaft (Eq. 50 with the sign of MODEL_NOTES 3).
+Eqs (46)-(49), inner-race spall turning with the shaft (Eq. 50 with the sign that gives BPFI, docs/model.md).
 
 Two integrators of the same equations:
 - ``run_chunk`` (the twin's): multirate. Per output sample the electrical and mechanical states take one
@@ -102,7 +102,8 @@ def _wrap(a):
 @njit(cache=True)
 def ball_slip(prm, seed, cage_angle, i):
     """Slip of ball i (rad): a fresh random value per ball and per pass, linear in between (Eq. 33 drawn
-    once per pass, MODEL_NOTES 5); a pass is counted where the ball crosses the top of the bearing."""
+    once per pass, so that a run converges with the step, docs/model.md); a pass is counted where the
+    ball crosses the top of the bearing."""
     nb = int(prm[P_NB])
     rho = (cage_angle + TWO_PI * i / nb - 0.5 * math.pi) / TWO_PI
     k = math.floor(rho)

@@ -2,7 +2,7 @@
 
 The paper gives the rated point (about 1415 rpm, 2.5 N m) and the efficiency there (71 % with healthy
 bearings, Fig. 4), not the identified parameters. With the inductances, pole pairs, supply and loss
-torque fixed at typical values for this size (MODEL_NOTES), the two resistances are the unknowns that
+torque fixed at typical values for this size (docs/model.md), the two resistances are the unknowns that
 make the T-equivalent circuit deliver that torque at that speed with that efficiency; copper losses and
 friction (the motor's own, plus the modelled bearing's Eq. 45 friction) are the only losses.
 """

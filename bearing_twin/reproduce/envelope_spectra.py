@@ -16,7 +16,7 @@ CASES = (('fig18', 'outer_race', 300.0, 'bpfo'), ('fig19', 'inner_race', 300.0, 
          ('fig20', 'inner_race', 600.0, 'bpfi'))
 BAND_HZ = (2000.0, 19000.0)      # around the 15 kHz resonance, below the sensor's 20 kHz band limit
 SEARCH_FRACTION = 0.05           # a line is looked for within +- 5 % of its expected frequency
-PEAK_TOLERANCE = 0.015           # the acceptance: the peak within 1.5 % of BPFO / BPFI
+PEAK_TOLERANCE = 0.015           # agreement with the paper: the peak within 1.5 % of BPFO / BPFI
 N_HARMONICS = 3
 
 

@@ -2,7 +2,7 @@
 
 The inverter ramps the supply at 50 Hz/s from standstill to the Table 1 set-point (300 rpm, 10 Hz).
 The paper reports about 0.036 N m of average additional friction torque for this case; the model's
-Eq. (45) friction with mu = 0.001 is far smaller (MODEL_NOTES), so a third run imposes the paper's figure
+Eq. (45) friction with mu = 0.001 is far smaller (docs/model.md), so a third run imposes the paper's figure
 (the spalled bearing with mu raised until its friction is 0.036 N m above the healthy one) to show the
 lag that friction would cause, and to check it against the torque balance.
 """
@@ -78,7 +78,7 @@ def run(ctx):
                 'balance predicts from that tiny friction difference). The '
                 'mechanism itself works: with the paper\'s figure imposed the start-up lags by what the '
                 'torque balance predicts. The paper\'s value would need about 36 N m of mu-weighted '
-                'contact load, i.e. a much larger load, friction radius or mu (MODEL_NOTES).',
+                'contact load, i.e. a much larger load, friction radius or mu (docs/model.md).',
         agrees='no', figures=[fig_name], values=values)
 
 

@@ -40,7 +40,7 @@ def run(ctx):
               f"BPFO {ff['bpfo']:.3f} Hz, BPFI {ff['bpfi']:.3f} Hz, FTF {ff['ftf']:.3f} Hz, "
               f"BSF {ff['bsf']:.3f} Hz.",
         comment=f'Eq. (49) with D_RE = 6.76 mm and s = 1 mm gives {h * 1e3:.5f} mm, {100 * rel:.2f} % above '
-                'the printed 0.03715 mm (MODEL_NOTES truncates it to 0.03718 mm); the paper does not say '
+                'the printed 0.03715 mm (0.03718 mm truncated to five places); the paper does not say '
                 'how it rounded. k_RE is printed in N/m, but with gamma = 3/2 '
                 'its unit is N/m^1.5. Not in Table 1 and chosen by the model (docstrings and YAML say '
                 'why): the masses, stiffnesses and damping of the 5-DOF structure (Sawalhi & Randall '

@@ -1,7 +1,7 @@
 """ROS parameters of the two nodes and their mapping onto the model configuration.
 
 The model configuration (scenario, file, dotted overrides, seed) is read once at start-up and read-only
-afterwards; what the issue lets change at run time (faults, speed set-point, load) is validated by the
+afterwards; what may change at run time (faults, speed set-point, load) is validated by the
 model itself in the node's parameter callback, so a refused value carries the model's reason.
 
 Faults are a string array, one string per fault as ``Fault.parse`` reads it; an empty list (or ``''``)

@@ -1,7 +1,7 @@
 """ROS messages of the twin, built from and decoded to numpy blocks of samples.
 
 Fields are filled from bytes (``msg.data = block.tobytes()``), never element by element: assigning a
-numpy array to a sequence field costs about 100x more (docs ROS_NOTES). The same functions serve the
+numpy array to a sequence field costs about 100x more (measured, docs/ros.md). The same functions serve the
 twin node and ``bearing-twin simulate --out FILE.mcap``, so a bag written offline equals what the node
 publishes.
 """

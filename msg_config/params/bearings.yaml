@@ -9,7 +9,7 @@ sets:
     pitch_diameter_m: 29.74e-3
     contact_angle_rad: 0.0
     element_type: ball
-    # Table 1, kRE; a Hertz estimate for a 6203 gives about 9e9 N/m^1.5 (MODEL_NOTES), the paper's value is kept.
+    # Table 1, kRE; a Hertz estimate for a 6203 gives about 9e9 N/m^1.5 (docs/model.md); the paper's is kept.
     contact_stiffness_n_per_m_pow: 1.89e+10
     # Not in the paper. Operating clearance: a 6203 has 3-18 um unmounted (ISO 5753-1, group N); the
     # interference fit of the inner ring takes most of it, so 2 um is taken for the mounted bearing.

@@ -4,7 +4,7 @@ sets:
     description: 0.37 kW, 4-pole, 400 V / 50 Hz squirrel-cage machine, inverter-fed (the paper's machine class)
     source: >-
       Derived, not measured (the paper does not print its identified parameters). Lm, leakages, pole
-      pairs, voltage and the loss torque are chosen within the typical range for this size (MODEL_NOTES);
+      pairs, voltage and the loss torque are chosen within the typical range for this size (docs/model.md);
       Rs and R'r are then solved (bearing_twin/model/motor_derivation.py, scipy fsolve on the
       T-equivalent circuit) so that the machine delivers 2.5 N m at 1415 rpm with 71 % efficiency,
       copper losses and bearing/windage friction being the only losses (paper, Sec. 1 and Fig. 4).
@@ -16,7 +16,7 @@ sets:
     stator_leakage_h: 0.06
     rotor_leakage_h: 0.06
     magnetizing_inductance_h: 0.7
-    # rotor, fan and coupling; the order of magnitude MODEL_NOTES gives for this size
+    # rotor, fan and coupling; the typical order of magnitude for this size (docs/model.md)
     inertia_kg_m2: 1.0e-3
     # the motor's own bearings and windage (healthy), apart from the modelled bearing's Eq. (45) friction
     loss_torque_n_m: 0.03

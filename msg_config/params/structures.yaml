@@ -4,7 +4,7 @@ sets:
     description: shaft, pedestal (outer ring + housing) and a 15 kHz resonator, as restated from Sawalhi & Randall (2008)
     source: >-
       Sawalhi & Randall, Simulating gear and bearing interactions in the presence of faults, Part I,
-      MSSP 22 (2008), as restated in MODEL_NOTES. Stiffness and damping values agree between
+      MSSP 22 (2008), as restated by public implementations (docs/model.md). Stiffness and damping agree between
       restatements. The masses are restated inconsistently (shaft 3.2638 or 6.2638 kg, pedestal 6.638
       or 12.638 kg); the original table could not be consulted here, the lighter pair is taken (it
       belongs to a bearing and housing closer in size to a 6203). Those values were for a larger
