@@ -58,6 +58,7 @@ def test_round_trip_signal_equals_the_twin_output(twin_bag):
     assert a.verdict == b.verdict == 'outer_race'
 
 
+@pytest.mark.slow
 def test_analyze_cli_reads_a_bag(twin_bag):
     path, _ = twin_bag
     code, out, err = cli('analyze', path)            # the bag names the bearing it simulated
@@ -82,6 +83,7 @@ def test_compare_twin_bag_against_itself_is_identical(twin_bag, tmp_path):
         assert (tmp_path / 'rep' / f).stat().st_size > 100
 
 
+@pytest.mark.slow
 def test_bag_without_vibration_is_refused(tmp_path):
     from rclpy.serialization import serialize_message
     from std_msgs.msg import Float64

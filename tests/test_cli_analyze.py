@@ -86,6 +86,7 @@ def test_mat_in_cwru_layout(tmp_path, capsys, outer):
 
 
 @pytest.mark.skipif(not CWRU.is_dir(), reason=f'CWRU data not found at {CWRU}')
+@pytest.mark.slow
 def test_real_cwru_file_rate_and_speed_from_file(capsys):
     d = _json(capsys, CWRU / 'OR021@6_0.mat')
     assert d['verdict'] == 'outer_race'
@@ -141,6 +142,7 @@ def test_bad_input_gives_one_line_and_exit_2(tmp_path, capsys, outer, case):
     assert 'Traceback' not in err
 
 
+@pytest.mark.slow
 def test_console_script_exit_status(tmp_path):
     r = subprocess.run([sys.executable, '-m', 'bearing_twin', 'analyze', str(tmp_path / 'none.wav')],
                        capture_output=True, text=True, timeout=120)

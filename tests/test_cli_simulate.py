@@ -12,6 +12,7 @@ def _cli(*args, cwd=None):
                           cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow
 def test_simulate_writes_signals_config_and_summary(tmp_path):
     out = tmp_path / 'run.npz'
     r = _cli('simulate', '--scenario', 'default', '--duration', '0.3', '--seed', '3',

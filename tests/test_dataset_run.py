@@ -34,6 +34,8 @@ axes:
 """
 
 
+pytestmark = pytest.mark.slow          # dataset sweeps of several twin runs
+
 @pytest.fixture(scope='module')
 def reference(tmp_path_factory):
     """A 4-run dataset made with 2 local worker processes."""
@@ -118,7 +120,6 @@ def test_local_cluster_gives_identical_files(reference, tmp_path):
     assert same_tree(d, tmp_path / 'dask') == []
 
 
-@pytest.mark.slow
 def test_resume_after_a_killed_sweep(reference, tmp_path, capsys):
     spec, d = reference
     out = tmp_path / 'resumed'

@@ -149,6 +149,7 @@ def test_cli_refuses_before_writing(tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_refused_in_one_line(tmp_path):
     good = tmp_path / 'good.yaml'
     good.write_text('duration_s: 0.3\n')

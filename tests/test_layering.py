@@ -20,9 +20,9 @@ def imported_modules(subpackage):
                 yield path.name, node.module
 
 
-@pytest.mark.parametrize('modules', [['bearing_twin.analysis'], ['bearing_twin.io'], ['bearing_twin.model']])
-def test_importing_loads_no_ros(modules):
+def test_importing_analysis_io_and_model_loads_no_ros():
     # every submodule, in a fresh interpreter, so nothing imported by another test hides a ROS import
+    modules = ['bearing_twin.analysis', 'bearing_twin.io', 'bearing_twin.model']
     code = f'''
 import importlib, pkgutil, sys
 for top in {modules!r}:
