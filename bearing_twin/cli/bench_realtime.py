@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from bearing_twin.errors import UserError
+from bearing_twin.percentile import percentile as pct
 
 HELP = 'run twin + analysis in real time and print lag, CPU, drops, analysis time and detection delay'
 
@@ -84,13 +85,6 @@ def _paced_probe_result(proc, stop_now):
         proc.kill()
         proc.wait()
         return None
-
-
-def pct(values, q):
-    if not values:
-        return float('nan')
-    v = sorted(values)
-    return v[min(len(v) - 1, max(0, int(round(q / 100 * len(v) + 0.5)) - 1))]
 
 
 def check_args(args):

@@ -33,7 +33,8 @@ def add_arguments(p):
 
 
 def _values(status):
-    return {kv.key: kv.value for kv in status.values}
+    from bearing_twin.wire.diagnostics import values_of
+    return values_of(status)
 
 
 class DiagnosticsProbe:

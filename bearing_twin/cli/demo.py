@@ -42,7 +42,8 @@ def level_name(level):
 
 
 def values_of(status):
-    return {kv.key: kv.value for kv in status.values}
+    from bearing_twin.wire.diagnostics import values_of as decode
+    return decode(status)
 
 
 def check_args(args):

@@ -7,21 +7,21 @@ speed, unless window_s fixes it. Pacing by data time makes the node give the sam
 twin, a twin running faster than real time, and a recording replayed from a bag at any rate.
 """
 from collections import deque
-import json
 import math
 import time
 
 import numpy as np
 from rclpy.node import Node
 from rcl_interfaces.msg import SetParametersResult
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import PointCloud2
 
 from bearing_twin.errors import UserError
 from bearing_twin.ros import node_params
 from bearing_twin.ros.launch import run_node
-from bearing_twin.wire.messages import ns_to_stamp, pointcloud_arrays, spectrum_message, stamp_to_ns
+from bearing_twin.wire.diagnostics import diagnostic_array
+from bearing_twin.wire.messages import pointcloud_arrays, spectrum_message, stamp_to_ns
 from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 
 LEVELS = {'healthy': DiagnosticStatus.OK, 'unclear': DiagnosticStatus.WARN}
@@ -207,12 +207,8 @@ class AnalysisNode(Node):
             self._spectrum.publish(spectrum_message(end_ns, freq, amp))
 
     def _publish(self, level, message, values):
-        status = DiagnosticStatus(level=level, name=self._status_name, message=message,
-                                  hardware_id=self._s.bearing,
-                                  values=[KeyValue(key=k, value=_text(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = ns_to_stamp(self._next_ns or 0)
-        self._diag.publish(array)
+        self._diag.publish(diagnostic_array(self._next_ns or 0, level, self._status_name, message,
+                                            self._s.bearing, values))
 
 
 def _flatten(d, prefix=''):
@@ -224,18 +220,6 @@ def _flatten(d, prefix=''):
         else:
             out[key] = v
     return out
-
-
-def _text(v):
-    if isinstance(v, bool):
-        return 'true' if v else 'false'
-    if isinstance(v, float):
-        return f'{v:.6g}'
-    if isinstance(v, (list, tuple)):
-        return json.dumps(v)
-    if v is None:
-        return ''
-    return str(v)
 
 
 def main(args=None):

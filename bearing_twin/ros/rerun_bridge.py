@@ -20,10 +20,12 @@ import time
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
 from bearing_twin.errors import UserError
-from bearing_twin.wire.messages import ns_to_stamp, pointcloud_arrays, stamp_to_ns
+from bearing_twin.percentile import percentile
+from bearing_twin.wire.diagnostics import diagnostic_array
+from bearing_twin.wire.messages import pointcloud_arrays, stamp_to_ns
 from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 from bearing_twin.viz.logger import TwinLogger
 from bearing_twin.viz.markers import DEFAULT_BEARING, geometry
@@ -45,13 +47,6 @@ def parse_args(argv):
     if not (a.spawn or a.connect or a.save):
         p.error('choose where the recording goes: --spawn, --connect [ADDR] or --save FILE.rrd')
     return a
-
-
-def _percentile(values, q):
-    if not values:
-        return 0.0
-    s = sorted(values)
-    return s[min(len(s) - 1, max(0, int(round(q / 100 * len(s))) - 1))]
 
 
 class _Stream:
@@ -194,7 +189,7 @@ class RerunBridge(Node):
             'signals_samples_logged': rows.get('twin/speed', 0),
             'spectra': self._log.spectra, 'verdicts': self._log.verdicts,
             'lag_last_ms': (self._lags[-1][1] if self._lags else 0.0) * 1e3,
-            'lag_p50_ms': _percentile(lags, 50) * 1e3, 'lag_p99_ms': _percentile(lags, 99) * 1e3,
+            'lag_p50_ms': percentile(lags, 50, 0.0) * 1e3, 'lag_p99_ms': percentile(lags, 99, 0.0) * 1e3,
             'lag_max_ms': (max(lags) if lags else 0.0) * 1e3,
             'cpu_percent': 100 * (cpu - self._first_cpu) / (now - self._first_wall)
             if self._first_wall and now > self._first_wall else 0.0,
@@ -210,14 +205,9 @@ class RerunBridge(Node):
         message = 'waiting for bearing/vibration' if not self._vib.messages else (
             'behind the twin' if late else (f'{self._vib.gaps} gap(s) in the vibration, '
                                             f'{self._sig.gaps} in the signals' if gaps else 'following'))
-        status = DiagnosticStatus(level=level, name=f'{self._ns}/rerun_bridge', message=message,
-                                  hardware_id=self.get_fully_qualified_name(),
-                                  values=[KeyValue(key=k,
-                                                   value=f'{v:.6g}' if isinstance(v, float) else str(v))
-                                          for k, v in r.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = ns_to_stamp(self.get_clock().now().nanoseconds)
-        self._diag.publish(array)
+        self._diag.publish(diagnostic_array(self.get_clock().now().nanoseconds, level,
+                                            f'{self._ns}/rerun_bridge', message,
+                                            self.get_fully_qualified_name(), r))
 
     def close(self):
         self._log.flush()

@@ -14,13 +14,15 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from std_msgs.msg import Float64
 
 from bearing_twin.errors import UserError
+from bearing_twin.percentile import nearest_rank
 from bearing_twin.ros import node_params
 from bearing_twin.ros.launch import run_node
-from bearing_twin.wire.messages import chunk_messages, clock_message, ns_to_stamp
+from bearing_twin.wire.diagnostics import diagnostic_array
+from bearing_twin.wire.messages import chunk_messages, clock_message
 from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
@@ -46,10 +48,11 @@ class LagHistogram:
         self.last = lag
 
     def percentile(self, q):
-        """Upper edge of the bin holding the q-th percentile (s); 0 before the first tick."""
+        """Upper edge of the bin holding the q-th percentile by nearest rank (bearing_twin.percentile),
+        at most the largest lag (s); 0 before the first tick."""
         if not self.n:
             return 0.0
-        need, seen = math.ceil(q / 100 * self.n), 0
+        need, seen = nearest_rank(q, self.n), 0
         for i, c in enumerate(self.counts):
             seen += c
             if seen >= need:
@@ -268,24 +271,12 @@ class TwinNode(Node):
             'faults': '; '.join(map(str, self._faults)) or 'none',
             'stamp0_ns': self._stamp0_ns,
         }
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_namespace().rstrip("/")}/twin', message=message,
-            hardware_id=self.get_fully_qualified_name(),
-            values=[KeyValue(key=k, value=_text(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = ns_to_stamp(self.get_clock().now().nanoseconds)
-        self._pub['diagnostics'].publish(array)
+        self._pub['diagnostics'].publish(diagnostic_array(
+            self.get_clock().now().nanoseconds, level, f'{self.get_namespace().rstrip("/")}/twin', message,
+            self.get_fully_qualified_name(), values))
         # a problem is reported once at its level; the status returns to OK afterwards
         self._status_level = OK
         self._last_problem = ''
-
-
-def _text(v):
-    if isinstance(v, bool):
-        return 'true' if v else 'false'
-    if isinstance(v, float):
-        return f'{v:.6g}'
-    return str(v)
 
 
 def main(args=None):

@@ -7,6 +7,8 @@ OK -> INFO, WARN -> WARN, ERROR (a fault verdict) -> ERROR, STALE (no data yet) 
 from dataclasses import dataclass, field
 import math
 
+from bearing_twin.wire.diagnostics import values_of
+
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
 RERUN_LEVEL = {OK: 'INFO', WARN: 'WARN', ERROR: 'ERROR', STALE: 'DEBUG'}
 LEVEL_NAME = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR', STALE: 'STALE'}
@@ -44,8 +46,7 @@ def level_of(raw) -> int:
 
 
 def status_of(msg) -> Status:
-    return Status(level_of(msg.level), str(msg.name), str(msg.message),
-                  {str(kv.key): str(kv.value) for kv in msg.values})
+    return Status(level_of(msg.level), str(msg.name), str(msg.message), values_of(msg))
 
 
 def belongs(status: Status, namespace: str) -> bool:
