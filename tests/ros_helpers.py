@@ -13,6 +13,7 @@ import pytest
 pytest.importorskip('rclpy')
 
 from bearing_twin.ros.launch import Monitor, NodeSet, NodeSpec, ros_environment  # noqa: E402
+from bearing_twin.wire.diagnostics import values_of as diag_values  # noqa: E402, F401
 
 DISCOVERY_TIMEOUT_S = 20.0   # 1 run in 7 takes 2.6 s to discover here (docs/ros.md); the box is shared
 OK, WARN, ERROR = b'\x00', b'\x01', b'\x02'
@@ -72,8 +73,6 @@ class RosWorld(Monitor):
         self.wait(lambda: count() > 0, timeout_s, f'a match on {endpoint.topic_name}')
 
 
-def diag_values(status):
-    return {kv.key: kv.value for kv in status.values}
 
 
 def statuses(arrays, suffix):

@@ -18,21 +18,18 @@ def cli(*args):
     return [sys.executable, '-m', 'bearing_twin.cli.main', *args]
 
 
-def test_up_starts_the_node_set_and_ctrl_c_stops_it_cleanly(tmp_path):
-    w = RosWorld(tmp_path)
-    try:
-        diag = w.collect('diagnostics')
-        up = subprocess.Popen(cli('up', '--scenario', 'healthy'), env=w.env, stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, text=True)
-        w.wait(lambda: statuses(diag, '/twin') and statuses(diag, '/bearing'), 60.0,
-               'the twin and the analysis node of `up`')
-        up.send_signal(signal.SIGINT)               # what Ctrl-C in the terminal sends
-        out, _ = up.communicate(timeout=30)
-        assert up.returncode == 0, out
-        assert 'twin_node exited with 0' in out and 'analysis_node exited with 0' in out, out
-        assert 'Traceback' not in out
-    finally:
-        w.close()
+def test_up_starts_the_node_set_and_ctrl_c_stops_it_cleanly(ros_world):
+    w = ros_world
+    diag = w.collect('diagnostics')
+    up = subprocess.Popen(cli('up', '--scenario', 'healthy'), env=w.env, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True)
+    w.wait(lambda: statuses(diag, '/twin') and statuses(diag, '/bearing'), 60.0,
+           'the twin and the analysis node of `up`')
+    up.send_signal(signal.SIGINT)               # what Ctrl-C in the terminal sends
+    out, _ = up.communicate(timeout=30)
+    assert up.returncode == 0, out
+    assert 'twin_node exited with 0' in out and 'analysis_node exited with 0' in out, out
+    assert 'Traceback' not in out
 
 
 def test_up_with_duration_exits_0(tmp_path):

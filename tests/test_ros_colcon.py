@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from ros_helpers import RosWorld, diag_values, statuses
+from ros_helpers import diag_values, statuses
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -65,8 +65,8 @@ def test_sourcing_the_install_puts_the_built_package_first(workspace):
     assert str(workspace / 'install') in res.stdout, res.stdout
 
 
-def test_colcon_built_executables_start_and_publish(workspace, tmp_path):
-    w = RosWorld(tmp_path)
+def test_colcon_built_executables_start_and_publish(workspace, tmp_path, ros_world):
+    w = ros_world
     procs = []
     try:
         vib = w.collect('vibration')
@@ -91,4 +91,3 @@ def test_colcon_built_executables_start_and_publish(workspace, tmp_path):
             if p.poll() is None:
                 p.kill()
                 p.wait()
-        w.close()
