@@ -22,10 +22,56 @@ def need_shared(path=SHARED):
 
 
 def check_rosbag2(path):
-    """Run ../shared/tools/check_rosbag2_compat.py on a bag; fail the test with its output if it objects."""
+    """Read the bag with the independent reader rosbags (agreeing with this package's reader), then run
+    ../shared/tools/check_rosbag2_compat.py on it; fail the test with its output if it objects."""
+    compare_with_rosbags(path)
     need_shared(CHECKER)
     r = subprocess.run([sys.executable, str(CHECKER), str(path)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def compare_with_rosbags(path):
+    """Every message of the bag decoded by rosbags (its own MCAP reader and CDR decoder, ROS 2 Jazzy
+    types): the same topics, types and message counts as this package's reader, the same header stamps,
+    and the same samples in every PointCloud2 (decoded from rosbags' fields, not by this package)."""
+    import numpy as np
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    from bearing_twin.bags.reader import deserialize, open_bag
+    from bearing_twin.wire.messages import pointcloud_arrays, stamp_to_ns
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    theirs = {}
+    with Reader(Path(path)) as r:
+        types = {c.topic: c.msgtype for c in r.connections}
+        for conn, _, raw in r.messages():
+            theirs.setdefault(conn.topic, []).append(store.deserialize_cdr(raw, conn.msgtype))
+    bag = open_bag(path)
+    assert types == {t: i.type for t, i in bag.topics.items()}, (types, bag.topics)
+    assert {t: len(m) for t, m in theirs.items()} == {t: i.message_count for t, i in bag.topics.items()
+                                                      if i.message_count}
+    numpy_of = {7: '<f4', 8: '<f8'}                  # PointField FLOAT32, FLOAT64: what the package writes
+    for raw, msg in zip(bag.messages(), _in_log_order(bag, theirs)):
+        ours = deserialize(bag, raw)
+        if hasattr(msg, 'header'):
+            assert stamp_to_ns(ours.header.stamp) == msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if types[raw.topic] == 'sensor_msgs/msg/PointCloud2':
+            _, cols = pointcloud_arrays(ours)
+            records = np.frombuffer(bytes(msg.data), dtype=np.dtype({
+                'names': [f.name for f in msg.fields], 'formats': [numpy_of[f.datatype] for f in msg.fields],
+                'offsets': [f.offset for f in msg.fields], 'itemsize': msg.point_step}))
+            assert records.size == msg.width * msg.height
+            for f in msg.fields:
+                assert np.array_equal(records[f.name], cols[f.name]), (raw.topic, f.name)
+    return theirs
+
+
+def _in_log_order(bag, theirs):
+    """rosbags' messages in the order of this package's reader (per topic, in file order)."""
+    nxt = {t: iter(m) for t, m in theirs.items()}
+    for raw in bag.messages():
+        yield next(nxt[raw.topic])
 
 
 def ros_env(tmp_path):
