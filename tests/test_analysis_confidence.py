@@ -9,9 +9,10 @@ from bearing_twin.analysis.confidence_fit import FAULT_SIGNS, fit_logistic, reli
 
 def test_the_logistic_fit_recovers_known_coefficients():
     rng = np.random.default_rng(0)
-    X = np.column_stack([np.ones(20000), rng.uniform(0, 3, 20000), rng.uniform(0, 1, 20000), rng.uniform(0, 1, 20000)])
+    n = 20000
+    X = np.column_stack([np.ones(n), rng.uniform(0, 3, n), rng.uniform(0, 1, n), rng.uniform(0, 1, n)])
     w = np.array([-0.5, 1.5, -2.0, 1.0])
-    y = (rng.uniform(size=20000) < 1 / (1 + np.exp(-X @ w))).astype(float)
+    y = (rng.uniform(size=n) < 1 / (1 + np.exp(-X @ w))).astype(float)
     assert fit_logistic(X, y, FAULT_SIGNS) == pytest.approx(w, abs=0.15)
 
 

@@ -44,7 +44,8 @@ def test_cage_lines_alone_do_not_decide_a_rolling_element(seed):
         f, a = squared_envelope_spectrum(cepstrum_prewhiten(x, FS), FS, None, 750.0)
         return family_evidence(f, a, G, 25.0, DetectorSettings(), 750.0)['rolling_element']
 
-    s = impulse_train_signal(FS, 2.0, G, 25.0, 'rolling_element', amplitude=8.0, slip_fraction=0.45, seed=seed)
+    s = impulse_train_signal(FS, 2.0, G, 25.0, 'rolling_element', amplitude=8.0, slip_fraction=0.45,
+                             seed=seed)
     ev = full_band_cage(s.signal)
     assert ev.cage[0].db > 15.0 and ev.cage[0].found_hz == pytest.approx(25.0 * 0.39828, rel=0.02)
     d = diagnose(s.signal, FS, 25.0, G)
@@ -88,8 +89,8 @@ def test_two_equal_faults_are_both_reported_and_the_confidence_falls():
     assert d.indicators['outer_race']['significant'] and d.indicators['inner_race']['significant']
     assert any('also significant' in e for e in d.to_dict()['evidence'])
     assert d.verdict in ('outer_race', 'inner_race', 'unclear')
-    alone = min(diagnose(a.signal, FS, 25.0, G).confidence,
-                diagnose(b.signal + np.random.default_rng(7).standard_normal(a.signal.size), FS, 25.0, G).confidence)
+    b_in_noise = b.signal + np.random.default_rng(7).standard_normal(a.signal.size)
+    alone = min(diagnose(a.signal, FS, 25.0, G).confidence, diagnose(b_in_noise, FS, 25.0, G).confidence)
     if d.verdict != 'unclear':
         assert d.confidence < alone
 
@@ -101,7 +102,8 @@ def test_weak_fault_in_noise_is_not_confidently_wrong():
 
 
 def test_order_tracking_rescues_a_speed_ramp():
-    prof = lambda t: 20.0 + 10.0 * t
+    def prof(t):
+        return 20.0 + 10.0 * t
     s = impulse_train_signal(FS, 2.0, G, None, 'outer_race', amplitude=8.0, speed_profile=prof, seed=1)
     speed = 2 * np.pi * (20.0 + 10.0 * np.arange(s.signal.size) / FS)
     assert diagnose(s.signal, FS, s.shaft_hz, G).verdict != 'outer_race'

@@ -73,8 +73,8 @@ def test_the_twins_healthy_runs_are_flagged_within_the_bound():
     """Healthy twin runs at three speeds, two bearings and three sensor-noise levels (18 runs of 1.5 s at
     50 kHz, each its own seed) at pfa 0.05."""
     from bearing_twin.analysis.simulated import simulated_records
-    recs = simulated_records(speeds_rpm=(600.0, 1000.0, 1500.0), lengths_mm=(), noise_factors=(1.0, 8.0, 32.0),
-                             duration_s=1.5, seed=100)
+    recs = simulated_records(speeds_rpm=(600.0, 1000.0, 1500.0), lengths_mm=(),
+                             noise_factors=(1.0, 8.0, 32.0), duration_s=1.5, seed=100)
     s = DetectorSettings(pfa=PFA)
     verdicts = [diagnose(x, fs, shaft, g, s).verdict for _, x, fs, shaft, g, label in recs]
     assert len(verdicts) == 18

@@ -7,12 +7,13 @@ import pytest
 
 from bag_helpers import check_rosbag2, cli
 from bearing_twin.analysis.detector import diagnose
-from bearing_twin.analysis.loaders import load_signal
-from bearing_twin.bags.reader import open_bag, read_vibration
+from bearing_twin.io.recordings import load_signal
+from bearing_twin.bags.reader import open_bag
+from bearing_twin.bags.vibration import read_vibration
 from bearing_twin.bags.twin_bag import write_twin_bag
 from bearing_twin.model.config import load_config
 from bearing_twin.model.twin import Twin
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.topics import TOPICS
 
 pytest.importorskip('rclpy')
 DURATION_S = 2.0
@@ -47,7 +48,8 @@ def test_round_trip_signal_equals_the_twin_output(twin_bag):
     assert rec.fs_hz == twin.sample_rate_hz
     assert rec.source['gaps'] == 0 and rec.source['channel'] == 'accel_y'
     # float32 on the wire: equal to the model's float64 output within float32 rounding
-    np.testing.assert_allclose(rec.signal, out['accel_y'], rtol=1e-6, atol=1e-6 * np.abs(out['accel_y']).max())
+    np.testing.assert_allclose(rec.signal, out['accel_y'], rtol=1e-6,
+                               atol=1e-6 * np.abs(out['accel_y']).max())
     assert rec.shaft_hz == pytest.approx(np.mean(out['speed']) / (2 * math.pi), rel=1e-3)
     # the analysis loader dispatches .mcap here, and the verdict is that of the raw arrays
     loaded = load_signal(path)
@@ -56,6 +58,7 @@ def test_round_trip_signal_equals_the_twin_output(twin_bag):
     assert a.verdict == b.verdict == 'outer_race'
 
 
+@pytest.mark.slow
 def test_analyze_cli_reads_a_bag(twin_bag):
     path, _ = twin_bag
     code, out, err = cli('analyze', path)            # the bag names the bearing it simulated
@@ -63,6 +66,7 @@ def test_analyze_cli_reads_a_bag(twin_bag):
     assert 'verdict: outer_race' in out and 'bearing 6203_paper' in out
 
 
+@pytest.mark.slow
 def test_compare_twin_bag_against_itself_is_identical(twin_bag, tmp_path):
     path, _ = twin_bag
     code, out, err = cli('compare', path, '--twin', 'default', '--out', tmp_path / 'rep', '--json')
@@ -79,6 +83,7 @@ def test_compare_twin_bag_against_itself_is_identical(twin_bag, tmp_path):
         assert (tmp_path / 'rep' / f).stat().st_size > 100
 
 
+@pytest.mark.slow
 def test_bag_without_vibration_is_refused(tmp_path):
     from rclpy.serialization import serialize_message
     from std_msgs.msg import Float64

@@ -19,9 +19,11 @@ CWRU_FE = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru
 def _labelled_folder(tmp_path, bearing='6203'):
     g = bearing_by_designation(bearing)
     rows = []
-    for i, (fault, label) in enumerate([('outer_race', 'outer'), ('inner_race', 'inner'), ('healthy', 'normal'),
-                                        ('outer_race', 'outer_race'), ('healthy', 'normal')]):
-        s = impulse_train_signal(FS, 3.0 if fault == 'healthy' else 2.0, g, 29.0, fault, amplitude=8.0, seed=i)
+    cases = [('outer_race', 'outer'), ('inner_race', 'inner'), ('healthy', 'normal'),
+             ('outer_race', 'outer_race'), ('healthy', 'normal')]
+    for i, (fault, label) in enumerate(cases):
+        duration = 3.0 if fault == 'healthy' else 2.0
+        s = impulse_train_signal(FS, duration, g, 29.0, fault, amplitude=8.0, seed=i)
         name = f'rec{i}.mat'
         scipy.io.savemat(tmp_path / name, {f'X{i:03d}_FE_time': s.signal[:, None] / 9.80665,
                                            f'X{i:03d}RPM': np.array([[29.0 * 60]])})
@@ -60,12 +62,14 @@ def test_evaluate_refuses_a_folder_without_catalog_and_an_unknown_label(tmp_path
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not (CWRU_FE / 'catalog.csv').is_file(), reason=f'fan-end CWRU records not found at {CWRU_FE}')
+@pytest.mark.skipif(not (CWRU_FE / 'catalog.csv').is_file(),
+                    reason=f'fan-end CWRU records not found at {CWRU_FE}')
 def test_fan_end_records_with_channel_and_bearing_given(capsys):
     """The fan-end 6203 records, channel and bearing given on the command line as a user would.
     Measured: 13 of 23 located, 1 wrong place (IR021_1, at confidence >= 0.5), 9 called healthy, all
     six ball faults among them: a 6203's 2 x BSF (3.99 shaft orders) and BSF sit on shaft harmonics."""
-    assert main(['evaluate', str(CWRU_FE), '--channel', 'FE', '--bearing', '6203', '--no-timing', '--json']) == 0
+    args = ['evaluate', str(CWRU_FE), '--channel', 'FE', '--bearing', '6203', '--no-timing', '--json']
+    assert main(args) == 0
     c = json.loads(capsys.readouterr().out)['counts']
     assert c['fault_records'] == 23
     assert c['correct_location'] >= 13

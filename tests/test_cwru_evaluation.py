@@ -7,8 +7,10 @@ import pytest
 from bearing_twin.analysis.evaluation import cwru_records, evaluate, format_report
 
 CWRU = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru'
-pytestmark = pytest.mark.skipif(not (CWRU / 'catalog.csv').is_file(),
-                                reason=f'CWRU development subset not found at {CWRU}')
+pytestmark = [pytest.mark.slow,          # the analysis of every record of the real subset
+              pytest.mark.timeout(300),   # the module's evaluation took 44 s here under load
+              pytest.mark.skipif(not (CWRU / 'catalog.csv').is_file(),
+                                 reason=f'CWRU development subset not found at {CWRU}')]
 
 # The 50 ms per 1 s of 50 kHz target is a speed figure: `bearing-twin evaluate` prints it (no timed test).
 # Measured with DetectorSettings() (docs/analysis.md): floors against regressions, not targets met.
@@ -75,7 +77,8 @@ def test_a_nameplate_speed_2_percent_high_still_gives_the_verdicts(records):
     """The speed given 2 % off (a nameplate or nominal figure instead of a tachometer): the shaft comb
     puts it back, so the located count and the false-alarm count hold (measured: 22 located and 4 wrong
     places at +2 %, 20 and 6 at -2 %, against 22 and 4 at the right speed)."""
-    _assert_holds(evaluate([(n, s, fs, shaft * 1.02, g, l) for n, s, fs, shaft, g, l in records]).counts())
+    high = [(n, s, fs, shaft * 1.02, g, lab) for n, s, fs, shaft, g, lab in records]
+    _assert_holds(evaluate(high).counts())
 
 
 def test_evaluate_cwru_command_with_a_speed_2_percent_low(capsys):

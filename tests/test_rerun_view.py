@@ -17,7 +17,7 @@ from bearing_twin.cli.main import main  # noqa: E402
 from bearing_twin.model.bearing_geometry import bearing_by_designation, fault_frequencies  # noqa: E402
 from bearing_twin.model.config import load_config  # noqa: E402
 from bearing_twin.model.twin import Twin  # noqa: E402
-from bearing_twin.ros.messages import pointcloud_arrays, spectrum_message  # noqa: E402
+from bearing_twin.wire.messages import pointcloud_arrays, spectrum_message  # noqa: E402
 from bearing_twin.viz import entities as E  # noqa: E402
 from bearing_twin.viz import record_bag  # noqa: E402
 from bearing_twin.viz.readback import blueprint_layout, covered, read_rrd, scalars, tensor_values  # noqa: E402
@@ -97,7 +97,7 @@ def test_outer_race_bag_shows_bpfo_in_spectrum_markers_and_verdicts(faulty_rrd):
         f, amp = tensor_values(fv), tensor_values(av)
         assert f[0] > 0                                 # the DC bin is left out
 
-        def line(hz):
+        def line(hz, f=f, amp=amp):
             return amp[np.abs(f - hz) <= 0.02 * hz].max()
         ff = fault_frequencies(geom, speed)
         assert line(bpfo) > 5 * np.median(amp)
@@ -130,12 +130,13 @@ def test_bag_with_recorded_verdicts_is_shown_as_recorded(tmp_path):
     """A bag recorded with an analysis node running: its verdicts and spectra, no second analysis."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from rclpy.serialization import serialize_message
-    from bearing_twin.ros.messages import chunk_messages
+    from bearing_twin.wire.messages import chunk_messages
     twin = Twin(load_config(scenario='healthy'))
     bag = tmp_path / 'recorded.mcap'
     values = {'verdict': 'unclear', 'confidence': '0.4', 'shaft_hz': '25', 'bearing': '6205',
               'window_end_ns': '200000000'}
-    verdict = DiagnosticStatus(level=DiagnosticStatus.WARN, name='/bearing', message='unclear (confidence 0.40)',
+    verdict = DiagnosticStatus(level=DiagnosticStatus.WARN, name='/bearing',
+                               message='unclear (confidence 0.40)',
                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
     other = DiagnosticStatus(level=DiagnosticStatus.ERROR, name='/other_motor/bearing', message='not ours')
     bridge = DiagnosticStatus(level=DiagnosticStatus.OK, name='/rerun_bridge', message='following')
@@ -151,8 +152,8 @@ def test_bag_with_recorded_verdicts_is_shown_as_recorded(tmp_path):
             stamp = k * 20_000_000
             for key, msg in chunk_messages(twin.advance(1000), stamp):
                 if key in ('vibration', 'speed'):
-                    w.write_message('/' + {'vibration': 'bearing/vibration', 'speed': 'motor/speed'}[key], msg,
-                                    stamp + 20_000_000)
+                    topic = {'vibration': 'bearing/vibration', 'speed': 'motor/speed'}[key]
+                    w.write_message('/' + topic, msg, stamp + 20_000_000)
         diag = DiagnosticArray(status=[verdict, other, bridge, twin_ok, twin_late])
         diag.header.stamp.nanosec = 200_000_000
         # rclpy's own CDR: the bags' mcap_ros2 encoder takes the level as an int, rclpy holds bytes
@@ -194,7 +195,7 @@ def test_imported_cwru_recording_views_like_a_twin_bag(tmp_path):
 
 
 def test_bag_without_speed_is_analysed_at_the_given_rpm(tmp_path, capsys):
-    from bearing_twin.ros.messages import chunk_messages
+    from bearing_twin.wire.messages import chunk_messages
     twin = Twin(load_config(scenario='default'))
     bag = tmp_path / 'accel_only.mcap'
     with BagWriter(bag) as w:

@@ -7,7 +7,7 @@ say how well the confidence matches how often the verdict is right.
 import numpy as np
 import scipy.optimize
 
-from bearing_twin.analysis.confidence import fault_features, healthy_features, logistic
+from bearing_twin.analysis.confidence import fault_features, healthy_features
 
 RIDGE = 1e-4   # a weak penalty keeps the fit finite where one feature separates the classes
 

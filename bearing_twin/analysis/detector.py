@@ -306,7 +306,8 @@ def _decide(spectra, duration_s, ff, settings, details):
         margin = own[lead] - threshold
         periods = duration_s * min(ff['bpfo'], 2 * ff['bsf'])
         conf = healthy_confidence(margin, periods)
-        details['confidence_inputs'] = {'kind': 'healthy', 'margin': round(margin, 4), 'periods': round(periods, 2)}
+        details['confidence_inputs'] = {'kind': 'healthy', 'margin': round(margin, 4),
+                                        'periods': round(periods, 2)}
         evidence.append(f'no family significant at pfa {settings.pfa:g}: strongest {lead} '
                         f'{own[lead]:.1f} decades, needs {threshold:.1f}')
         if conf < 0.9:

@@ -14,7 +14,7 @@ import numpy as np
 
 from bearing_twin.errors import UserError
 from bearing_twin.analysis.detector import DetectorSettings, VERDICTS, diagnose
-from bearing_twin.analysis.loaders import load_signal
+from bearing_twin.io.recordings import load_signal
 from bearing_twin.model.bearing_geometry import bearing_by_designation
 
 CWRU_LABELS = {'inner': 'inner_race', 'outer': 'outer_race', 'ball': 'rolling_element', 'normal': 'healthy'}
@@ -60,7 +60,8 @@ class Evaluation:
         return {'fault_records': len(f), 'correct_location': sum(r.correct for r in f),
                 'unclear': sum(r.verdict == 'unclear' for r in f),
                 'called_healthy': sum(r.verdict == 'healthy' for r in f),
-                'called_healthy_confident': sum(r.verdict == 'healthy' and r.confidence >= CONFIDENT for r in f),
+                'called_healthy_confident': sum(r.verdict == 'healthy' and r.confidence >= CONFIDENT
+                                                for r in f),
                 'wrong_place': sum(r.wrong_place for r in f),
                 'confidently_wrong': sum(r.confidently_wrong for r in f),
                 'healthy_windows': len(h),
@@ -77,7 +78,7 @@ class Evaluation:
 
     def confusion(self):
         labels = ['healthy', 'outer_race', 'inner_race', 'rolling_element']
-        m = {l: {v: 0 for v in VERDICTS} for l in labels}
+        m = {label: {v: 0 for v in VERDICTS} for label in labels}
         for r in self.results:
             m[r.label][r.verdict] += 1
         return m
@@ -179,20 +180,24 @@ def format_report(ev, timing_ms=None):
     lines.append('confusion matrix (rows: label, columns: verdict)')
     conf = ev.confusion()
     lines.append(f'{"":16s}' + ''.join(f'{v:>16s}' for v in VERDICTS))
-    for l, row in conf.items():
-        lines.append(f'{l:16s}' + ''.join(f'{row[v]:16d}' for v in VERDICTS))
+    for label, row in conf.items():
+        lines.append(f'{label:16s}' + ''.join(f'{row[v]:16d}' for v in VERDICTS))
     c = ev.counts()
     lines.append('')
     lines.append(f'fault records: {c["fault_records"]}, located: {c["correct_location"]}, '
                  f'unclear: {c["unclear"]}, called healthy: {c["called_healthy"]} '
                  f'({c["called_healthy_confident"]} at conf >= {CONFIDENT}), wrong place: {c["wrong_place"]} '
                  f'({c["confidently_wrong"]} at conf >= {CONFIDENT})')
-    lines.append(f'healthy records/windows: {c["healthy_windows"]}, false alarms: {c["healthy_called_faulty"]} '
-                 f'({c["healthy_called_faulty_confident"]} at conf >= {CONFIDENT}), unclear: {c["healthy_unclear"]}')
+    lines.append(f'healthy records/windows: {c["healthy_windows"]}, '
+                 f'false alarms: {c["healthy_called_faulty"]} '
+                 f'({c["healthy_called_faulty_confident"]} at conf >= {CONFIDENT}), '
+                 f'unclear: {c["healthy_unclear"]}')
     from bearing_twin.analysis.confidence_fit import format_reliability
     rows, ece = ev.calibration()
     lines.append('')
-    lines.append(format_reliability(rows, ece, 'calibration (verdicts other than unclear; right = verdict is the label)'))
+    lines.append(format_reliability(rows, ece, 'calibration (verdicts other than unclear; '
+                                               'right = verdict is the label)'))
     if timing_ms is not None:
-        lines.append(f'analysis time: {timing_ms:.1f} ms per 1 s of 50 kHz data (best of 5, band selection included)')
+        lines.append(f'analysis time: {timing_ms:.1f} ms per 1 s of 50 kHz data '
+                     '(best of 5, band selection included)')
     return '\n'.join(lines)

@@ -12,7 +12,8 @@ A family's own lines (BPFO, BPFI or 2 x BSF and their harmonics) decide whether 
 what healthy machines show too never does on its own: shaft harmonics and lines another family shares
 are not counted at all, and sidebands (shaft rate around BPFI, FTF around 2 x BSF) and a rolling
 element's cage lines (FTF x 1..3: the damaged ball travels with the cage through the load zone,
-Randall & Antoni 2011 Sec. 2.1) are reported as support of a family, never as its evidence. Cage modulation is present in healthy bearings too (uneven rolling elements or cage, several
+Randall & Antoni 2011 Sec. 2.1) are reported as support of a family, never as its evidence. Cage
+modulation is present in healthy bearings too (uneven rolling elements or cage, several
 bearings on one shaft), so it cannot tell a fault on its own.
 """
 from dataclasses import dataclass, field
@@ -57,11 +58,13 @@ class FamilyEvidence:
     @property
     def log_p_all(self):
         """Own lines and support together: how strongly the family is shown, once its own lines are."""
-        lines = [h for h, a in zip(self.harmonics, self.ambiguous) if h.tested and not a] + self.support_lines()
+        lines = [h for h, a in zip(self.harmonics, self.ambiguous) if h.tested and not a]
+        lines += self.support_lines()
         return log_fisher(ln.log_p for ln in lines)
 
     def support_lines(self):
-        return [ln for pair in self.sidebands for ln in pair if ln.tested] + [ln for ln in self.cage if ln.tested]
+        sidebands = [ln for pair in self.sidebands for ln in pair if ln.tested]
+        return sidebands + [ln for ln in self.cage if ln.tested]
 
     def to_dict(self):
         out = {'expected_hz': self.expected_hz, 'found_hz': self.found_hz,
@@ -182,10 +185,11 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None):
         harmonics = [first]
         for k in range(2, settings.n_harmonics + 1):
             c = k * first.found_hz
-            harmonics.append(measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w, top_hz))
+            harmonics.append(measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w,
+                                          top_hz))
         others = other_lines(lines, ff, shaft_hz, fault, harmonics[-1].found_hz * 1.1)
 
-        def ambiguous(f):
+        def ambiguous(f, others=others):
             return bool(np.any(np.abs(f - others) <= settings.ambiguity_fraction * f))
 
         # A harmonic that coincides with a line of another family (or a shaft harmonic) cannot tell
@@ -194,12 +198,13 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None):
         sidebands = []
         sp = spec['sideband_spacing']
         if sp > 0:
-            for h, a in zip(harmonics, amb):
+            for h in harmonics:
                 pair = []
                 for s in (-sp, sp):
                     c = h.found_hz + s
+                    tol = settings.harmonic_tolerance_fraction * c
                     pair.append(Line.untested(c) if not h.tested or ambiguous(c) else
-                                measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w, top_hz))
+                                measure_line(freq, amp, c, tol, floor_w, top_hz))
                 sidebands.append(tuple(pair))
         ev = FamilyEvidence(fault, float(spec['harmonics'][0]), first.found_hz, harmonics, amb, sidebands)
         if fault == 'rolling_element':

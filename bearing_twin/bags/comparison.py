@@ -2,8 +2,9 @@
 
 Both signals go through the same analysis (bearing_twin.analysis.detector.diagnose with the twin's
 bearing geometry). Reported per signal: verdict, RMS, kurtosis (Pearson, 3 for a Gaussian), crest factor,
-and the fault lines its squared-envelope spectrum shows (the families the detector finds significant); across the two: how far the found line frequencies agree (%), and the similarity of the
-two envelope spectra (cosine similarity of the amplitude spectra resampled to a common grid from
+and the fault lines its squared-envelope spectrum shows (the families the detector finds significant);
+across the two: how far the found line frequencies agree (%), and the similarity of the two envelope
+spectra (cosine similarity of the amplitude spectra resampled to a common grid from
 1 Hz to the lower of the two maximum frequencies; 1 = same shape, scale does not matter).
 """
 from dataclasses import dataclass
@@ -14,9 +15,10 @@ import numpy as np
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.indicators import FAULT_TYPES
-from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag, read_vibration
+from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag
+from bearing_twin.bags.vibration import read_vibration
 from bearing_twin.errors import UserError
-from bearing_twin.ros.topics import TOPICS
+from bearing_twin.wire.topics import TOPICS
 
 CONSTANT_SPEED_FRACTION = 0.01   # recorded speed within +-1 %: drive the twin at a constant set-point
 DRIVE_CHUNK_S = 0.1
@@ -126,14 +128,16 @@ def run_twin(cfg, duration_s, speed_profile, load_n_m, meta, seed=None):
 def compare(recorded_path, cfg, out_dir=None, settings=DetectorSettings(), max_duration_s=10.0):
     rec = read_vibration(recorded_path)
     if not rec.shaft_hz:
-        raise UserError(f'{recorded_path}: no {TOPICS["speed"].name} in the bag: compare needs the recorded speed')
+        raise UserError(f'{recorded_path}: no {TOPICS["speed"].name} in the bag: '
+                        'compare needs the recorded speed')
     profile, load, meta = recorded_drive(recorded_path)
     duration = min(rec.signal.size / rec.fs_hz, max_duration_s)
     seed = int(meta['seed']) if meta and meta.get('seed', '').lstrip('-').isdigit() else None
     twin, sig, speed, how = run_twin(cfg, duration, profile, load, meta, seed=seed)
     geometry = twin.geometry
     sides = []
-    for name, x, fs, shaft in (('recorded', rec.signal[:int(round(duration * rec.fs_hz))], rec.fs_hz, rec.shaft_hz),
+    recorded = rec.signal[:int(round(duration * rec.fs_hz))]
+    for name, x, fs, shaft in (('recorded', recorded, rec.fs_hz, rec.shaft_hz),
                                ('twin', sig, twin.sample_rate_hz, float(np.mean(speed)) / (2 * math.pi))):
         try:
             d = diagnose(x, fs, shaft, geometry, settings)

@@ -25,7 +25,7 @@ def add_arguments(p):
 def run(args):
     from dataclasses import replace
     from bearing_twin.analysis.detector import DetectorSettings, diagnose
-    from bearing_twin.analysis.loaders import load_signal
+    from bearing_twin.io.recordings import load_signal
     from bearing_twin.model.bearing_geometry import BearingGeometry, bearing_by_designation, parse_geometry
 
     rec = load_signal(args.input, channel=args.channel, fs=args.fs, rpm=args.rpm)
@@ -72,8 +72,9 @@ def run(args):
         print(f'  {t:16s} found {i["found_hz"]:8.2f} Hz  harmonics dB over floor [{hs}]  '
               f'evidence {i["family_decades"]:.1f} decades{" (significant)" if i["significant"] else ""}, '
               f'support {i["support_decades"]:.1f}')
-    print(f'  (* = coincides with another family\'s line, not counted; evidence = -log10 p of the own lines, '
-          f'corrected for the spectra; significant from {d.details["threshold_decades"]:.1f} = -log10(pfa / 3))')
+    print(f'  (* = coincides with another family\'s line, not counted; evidence = -log10 p of the own '
+          f'lines, corrected for the spectra; significant from {d.details["threshold_decades"]:.1f} '
+          '= -log10(pfa / 3))')
     for line in out['evidence']:
         print(f'  {line}')
     print(f'velocity RMS 10-1000 Hz: {d.velocity_rms_mm_s:.2f} mm/s, ISO 20816-3 zone {d.iso_zone} '

@@ -32,7 +32,8 @@ def add_arguments(p):
     p.add_argument('--domain-id', type=int, default=None,
                    help='ROS_DOMAIN_ID of the stack (default: a random one, so that it sees nothing else)')
     p.add_argument('--out', default='out', metavar='DIR',
-                   help='where the demo writes its bag (demo.mcap) and rerun recording (demo.rrd); default out/')
+                   help='where the demo writes its bag (demo.mcap) and rerun recording (demo.rrd); '
+                        'default out/')
 
 
 def level_name(level):
@@ -41,19 +42,20 @@ def level_name(level):
 
 
 def values_of(status):
-    return {kv.key: kv.value for kv in status.values}
+    from bearing_twin.wire.diagnostics import values_of as decode
+    return decode(status)
 
 
 def check_args(args):
     from bearing_twin.model.config import scenario_names
-    from bearing_twin.ros.node_params import parse_faults
+    from bearing_twin.model.faults import Fault
     if not 5.0 <= args.duration <= 3600.0:
         raise UserError(f'--duration {args.duration}: must be in [5, 3600] s')
     if not 1.0 <= args.fault_at < args.duration - 2.0:
         raise UserError(f'--fault-at {args.fault_at}: must be in [1, duration - 2) s')
     if args.scenario not in scenario_names():
         raise UserError(f'--scenario {args.scenario!r}: unknown; known: {", ".join(scenario_names())}')
-    parse_faults([args.fault])
+    Fault.parse(args.fault)
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UserError(f'--domain-id {args.domain_id}: must be in [0, 232]')
     out = Path(args.out)
@@ -117,9 +119,9 @@ def start_stack(domain_id, log_path, twin_params, analysis_params, twin_nice=0):
 
 def run(args) -> int:
     check_args(args)
-    from bearing_twin.ros.node_params import parse_faults
+    from bearing_twin.model.faults import Fault
 
-    fault_location = parse_faults([args.fault])[0].location
+    fault_location = Fault.parse(args.fault).location
     domain, log_path = stack_domain_and_log(args.domain_id, 'demo')
     print(f'demo: twin_node + analysis_node (ROS_DOMAIN_ID={domain}, logs {log_path}); scenario '
           f'{args.scenario}; at {args.fault_at:g} s: faults := [{args.fault!r}]', flush=True)
@@ -196,8 +198,8 @@ def write_recording(bag_path, rrd_path):
     info = record_bag(bag_path, rrd_path)
     print(f'  bag: {bag_path} ({bag_path.stat().st_size / 1e6:.1f} MB); replay it with '
           f'`ros2 run bearing_twin player {bag_path}`', flush=True)
-    print(f'  rerun recording: {info["rrd"]} ({info["verdicts"]} verdicts); open it with `rerun {info["rrd"]}`',
-          flush=True)
+    print(f'  rerun recording: {info["rrd"]} ({info["verdicts"]} verdicts); '
+          f'open it with `rerun {info["rrd"]}`', flush=True)
 
 
 def summary(verdicts, twin_status, inject_ns, location, rcs) -> int:

@@ -23,14 +23,16 @@ def add_arguments(p, default_dir=None):
     p.add_argument('--speed-error', type=float, default=0.0, metavar='F',
                    help='give every record a speed off by this fraction (-0.02: 2 %% low), as a nameplate '
                         'or nominal speed would be; the analysis must read the right one from the record')
-    p.add_argument('--json', action='store_true', help='print counts, calibration and per-record results as JSON')
+    p.add_argument('--json', action='store_true',
+                   help='print counts, calibration and per-record results as JSON')
 
 
 def run(args):
     from dataclasses import replace
     from bearing_twin.errors import UserError
     from bearing_twin.analysis.detector import DetectorSettings
-    from bearing_twin.analysis.evaluation import catalog_records, evaluate, format_report, timing_ms_per_second
+    from bearing_twin.analysis.evaluation import (catalog_records, evaluate, format_report,
+                                                  timing_ms_per_second)
     if not args.window_s > 0:
         raise UserError(f'--window-s {args.window_s}: must be positive')
     if not -0.2 <= args.speed_error <= 0.2:

@@ -1,7 +1,8 @@
 """`bearing-twin evaluate-cwru [DIR]`: `evaluate` on the CWRU development subset (the default folder)."""
 from bearing_twin.cli import evaluate
 
-HELP = 'evaluate the fault analysis on the CWRU records of DIR (default ../shared/data/cwru) against its catalog.csv'
+HELP = ('evaluate the fault analysis on the CWRU records of DIR (default ../shared/data/cwru) against its '
+        'catalog.csv')
 
 
 def add_arguments(p):

@@ -15,13 +15,14 @@ DURATIONS_S = (1.0, 3.0)
 
 def add_arguments(p):
     p.add_argument('--seed', type=int, default=0)
-    p.add_argument('--write', action='store_true', help='write the coefficients to msg_config/params/confidence.yaml')
+    p.add_argument('--write', action='store_true',
+                   help='write the coefficients to msg_config/params/confidence.yaml')
     p.add_argument('--json', action='store_true')
 
 
 def run(args):
     import numpy as np
-    from bearing_twin.analysis.confidence import fault_features, healthy_features, logistic
+    from bearing_twin.analysis.confidence import logistic
     from bearing_twin.analysis.confidence_fit import (FAULT_SIGNS, HEALTHY_SIGNS, design, fit_logistic,
                                                      format_reliability, reliability)
     from bearing_twin.analysis.evaluation import evaluate
@@ -58,11 +59,13 @@ def run(args):
         sweep = ', '.join(f'{k}={v}' for k, v in {**SWEEP, 'duration_s': DURATIONS_S}.items())
         path = config_dir() / 'params' / 'confidence.yaml'
         path.write_text(
-            '# Confidence of the analysis verdicts: logistic coefficients (bearing_twin.analysis.confidence).\n'
-            '# fault:   P(right) = 1 / (1 + exp(-(a0 + a1 log10(1 + lead_excess) + a2 runner_excess / lead_excess\n'
-            '#                                   + a3 consistency)))\n'
+            '# Confidence of the analysis verdicts: logistic coefficients\n'
+            '# (bearing_twin.analysis.confidence).\n'
+            '# fault:   P(right) = 1 / (1 + exp(-(a0 + a1 log10(1 + lead_excess)\n'
+            '#                                   + a2 runner_excess / lead_excess + a3 consistency)))\n'
             '# healthy: P(right) = 1 / (1 + exp(-(b0 + b1 margin + b2 log10 periods)))\n'
-            f'# Written by `bearing-twin fit-confidence --seed {args.seed} --write` on {datetime.date.today()}:\n'
+            f'# Written by `bearing-twin fit-confidence --seed {args.seed} --write` '
+            f'on {datetime.date.today()}:\n'
             f'# twin sweep {sweep}; {len(ev.results)} records;\n'
             f'# expected calibration error {ece_in:.3f} in sample, {ece_cv:.3f} two-fold cross-validated.\n'
             f'source: twin sweep ({len(ev.results)} records, seed {args.seed}), bearing-twin fit-confidence\n'

@@ -92,7 +92,7 @@ class Recorder:
 
     def subscribe(self, topic, type_name, infos):
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-        from bearing_twin.ros.topics import msg_class
+        from bearing_twin.wire.topics import msg_class
         try:
             cls = msg_class(type_name)
             self.writer.add_topic(topic, type_name, [profile_dict(i.qos_profile) for i in infos])
@@ -102,9 +102,10 @@ class Recorder:
             return
         reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
         latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.depth,
-                         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self.depth,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         clock = self.node.get_clock()
 
         def on_message(data, info, topic=topic):

@@ -14,14 +14,16 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
 from std_msgs.msg import Float64
 
 from bearing_twin.errors import UserError
+from bearing_twin.percentile import nearest_rank
 from bearing_twin.ros import node_params
 from bearing_twin.ros.launch import run_node
-from bearing_twin.ros.messages import chunk_messages, clock_message, ns_to_stamp
-from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
+from bearing_twin.wire.diagnostics import diagnostic_array
+from bearing_twin.wire.messages import chunk_messages, clock_message
+from bearing_twin.wire.topics import TOPICS, msg_class, qos_profile
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 
@@ -46,10 +48,11 @@ class LagHistogram:
         self.last = lag
 
     def percentile(self, q):
-        """Upper edge of the bin holding the q-th percentile (s); 0 before the first tick."""
+        """Upper edge of the bin holding the q-th percentile by nearest rank (bearing_twin.percentile),
+        at most the largest lag (s); 0 before the first tick."""
         if not self.n:
             return 0.0
-        need, seen = math.ceil(q / 100 * self.n), 0
+        need, seen = nearest_rank(q, self.n), 0
         for i, c in enumerate(self.counts):
             seen += c
             if seen >= need:
@@ -105,7 +108,7 @@ class TwinNode(Node):
         self.get_logger().info(
             f'{self._n} samples per chunk at {fs:g} Hz ({self._chunk_s * 1e3:g} ms), '
             f'{"real time" if self._s.realtime else "as fast as possible, /clock"}, '
-            f'faults: {", ".join(map(node_params.format_fault, self._s.faults)) or "none"}')
+            f'faults: {", ".join(map(str, self._s.faults)) or "none"}')
 
     # ------------------------------------------------------------ set-up
 
@@ -115,7 +118,7 @@ class TwinNode(Node):
         self._faults = list(s.faults)
         # the parameters show what the twin runs with (the configuration's values where none was given)
         self.set_parameters([
-            Parameter('faults', Parameter.Type.STRING_ARRAY, [node_params.format_fault(f) for f in s.faults]),
+            Parameter('faults', Parameter.Type.STRING_ARRAY, [str(f) for f in s.faults]),
             Parameter('speed_setpoint_rad_s', Parameter.Type.DOUBLE, float(s.config.speed_setpoint_rad_s)),
             Parameter('load_torque_n_m', Parameter.Type.DOUBLE, float(s.config.load_torque_n_m))])
 
@@ -215,7 +218,7 @@ class TwinNode(Node):
                     self._faults = faults
                     undo.append(lambda old=old: (self._twin.set_faults(old), setattr(self, '_faults', old)))
                     self.get_logger().info(
-                        f'faults: {", ".join(map(node_params.format_fault, faults)) or "none"}')
+                        f'faults: {", ".join(map(str, faults)) or "none"}')
                 elif p.name in ('speed_setpoint_rad_s', 'load_torque_n_m'):
                     if p.type_ not in (Parameter.Type.DOUBLE, Parameter.Type.INTEGER):
                         raise UserError(f'{p.name}: expected a number, got {p.type_.name.lower()}')
@@ -265,27 +268,15 @@ class TwinNode(Node):
             'ignored_commands': self._ignored_commands, 'refused_commands': self._refused_commands,
             'speed_setpoint_rad_s': self.get_parameter('speed_setpoint_rad_s').value,
             'load_torque_n_m': self.get_parameter('load_torque_n_m').value,
-            'faults': '; '.join(map(node_params.format_fault, self._faults)) or 'none',
+            'faults': '; '.join(map(str, self._faults)) or 'none',
             'stamp0_ns': self._stamp0_ns,
         }
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_namespace().rstrip("/")}/twin', message=message,
-            hardware_id=self.get_fully_qualified_name(),
-            values=[KeyValue(key=k, value=_text(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = ns_to_stamp(self.get_clock().now().nanoseconds)
-        self._pub['diagnostics'].publish(array)
+        self._pub['diagnostics'].publish(diagnostic_array(
+            self.get_clock().now().nanoseconds, level, f'{self.get_namespace().rstrip("/")}/twin', message,
+            self.get_fully_qualified_name(), values))
         # a problem is reported once at its level; the status returns to OK afterwards
         self._status_level = OK
         self._last_problem = ''
-
-
-def _text(v):
-    if isinstance(v, bool):
-        return 'true' if v else 'false'
-    if isinstance(v, float):
-        return f'{v:.6g}'
-    return str(v)
 
 
 def main(args=None):

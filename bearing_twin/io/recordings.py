@@ -167,7 +167,8 @@ def _read_csv(path, channel, fs, shaft_hz):
         if len(pref) == 0 and len(data_cols) == 1:
             pref = data_cols
         if not pref:
-            raise UserError(f'{path}: no usable channel (columns: {", ".join(names)}); choose one with --channel')
+            raise UserError(f'{path}: no usable channel (columns: {", ".join(names)}); '
+                            'choose one with --channel')
         col = pref[-1] if 'accel_y' not in names else names.index('accel_y')
     return Recording(table[:, col], float(fs), shaft_hz, {'channel': names[col]})
 
@@ -226,19 +227,17 @@ def _read_npz(path, channel, fs, shaft_hz):
     source = {'channel': name}
     if 'config_json' in data:
         bearing = json.loads(str(data['config_json'])).get('bearing', {})
+        skip = ('set', 'description', 'source')
         source['bearing'] = {'name': bearing.get('set') or 'custom',
-                             **{k: v for k, v in bearing.items() if k not in ('set', 'description', 'source')}}
+                             **{k: v for k, v in bearing.items() if k not in skip}}
     return Recording(data[name], float(rate), shaft, source, speed_rad_s=speed)
 
 
 def _read_mcap(path, channel, fs, shaft_hz):
-    try:
-        from bearing_twin.bags.reader import read_vibration
-    except ImportError:
-        raise UserError(f'{path}: reading .mcap bags needs bearing_twin.bags.reader, which is not '
-                        'installed in this checkout') from None
+    # A bag is decoded by bags/ (it needs the ROS message packages); imported here, at call time, so
+    # that reading the other formats, and the analysis on top of them, never loads ROS.
+    from bearing_twin.bags.vibration import read_vibration
     rec = read_vibration(path)
-    src = dict(getattr(rec, 'source', {}) or {})
     rate = float(fs or rec.fs_hz)
-    return Recording(np.asarray(rec.signal, dtype=float), rate, shaft_hz or rec.shaft_hz, src,
-                     speed_rad_s=getattr(rec, 'speed_rad_s', None))
+    return Recording(np.asarray(rec.signal, dtype=float), rate, shaft_hz or rec.shaft_hz, dict(rec.source),
+                     speed_rad_s=rec.speed_rad_s)
