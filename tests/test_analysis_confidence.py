@@ -50,6 +50,7 @@ def test_confidence_grows_with_the_evidence_and_falls_with_a_rival():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)   # 144 twin runs: about 1 min here
 def test_the_stored_confidence_is_calibrated_on_a_held_out_part_of_the_twin_sweep():
     """Twin runs the fit never saw (other seeds), drawn like the fitting sweep (bearing-twin
     fit-confidence: spall sizes, noise levels, speeds, half of them healthy), one bearing and one record

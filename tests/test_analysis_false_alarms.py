@@ -40,6 +40,7 @@ def noise(kind, seed, duration_s=2.0):
     return x
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('kind', ['white', 'pink', 'shaft_and_cage_modulated', 'shaft_and_supply_lines'])
 def test_flagged_fraction_of_fault_free_noise_is_within_the_binomial_bound_of_pfa(kind):
     s = DetectorSettings(pfa=PFA)
@@ -47,6 +48,7 @@ def test_flagged_fraction_of_fault_free_noise_is_within_the_binomial_bound_of_pf
     assert flagged <= binomial_bound(N, PFA), (kind, flagged)
 
 
+@pytest.mark.slow
 def test_a_stricter_pfa_flags_no_more_and_the_default_flags_none():
     strict, loose = DetectorSettings(pfa=1e-3), DetectorSettings(pfa=0.2)
     flags_loose = flags_strict = 0
@@ -69,6 +71,7 @@ def test_modulated_noise_without_impacts_is_healthy_not_a_rolling_element():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(600)   # 18 twin runs: about 20 s here, minutes on a loaded machine
 def test_the_twins_healthy_runs_are_flagged_within_the_bound():
     """Healthy twin runs at three speeds, two bearings and three sensor-noise levels (18 runs of 1.5 s at
     50 kHz, each its own seed) at pfa 0.05."""

@@ -36,6 +36,7 @@ def _labelled_folder(tmp_path, bearing='6203'):
     return tmp_path
 
 
+@pytest.mark.slow
 def test_evaluate_prints_table_counts_calibration_and_timing(tmp_path, capsys):
     d = _labelled_folder(tmp_path)
     assert main(['evaluate', str(d), '--no-timing']) == 0
@@ -62,6 +63,7 @@ def test_evaluate_refuses_a_folder_without_catalog_and_an_unknown_label(tmp_path
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(600)
 @pytest.mark.skipif(not (CWRU_FE / 'catalog.csv').is_file(),
                     reason=f'fan-end CWRU records not found at {CWRU_FE}')
 def test_fan_end_records_with_channel_and_bearing_given(capsys):
