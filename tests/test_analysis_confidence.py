@@ -1,4 +1,6 @@
 """The verdict confidence: its fit, its calibration figures, and what it says on known records."""
+import math
+
 import numpy as np
 import pytest
 
@@ -63,3 +65,14 @@ def test_the_stored_confidence_is_calibrated_on_a_held_out_part_of_the_twin_swee
     rows, ece = ev.calibration()
     assert sum(r[2] for r in rows) >= 120
     assert ece <= 0.1, rows
+
+
+def test_a_family_that_cannot_be_tested_lowers_a_healthy_verdict_by_bayes_rule():
+    """With the sweep's priors (healthy 1/2, each family 1/6), a fitted confidence of 0.8 and one family
+    none of whose lines can be tested: 0.5 / (0.5 + 0.125 x 2/3 + 1/6) = 0.667."""
+    m = {'healthy': [math.log(4.0), 0.0, 0.0], 'fault': [0.0] * 4}   # logistic(log 4) = 0.8
+    assert healthy_confidence(-5.0, 100.0, 0, m) == pytest.approx(0.8, abs=1e-4)
+    expected = 0.5 / (0.5 + 0.125 * 2 / 3 + 1 / 6)
+    assert healthy_confidence(-5.0, 100.0, 1, m) == pytest.approx(expected, abs=1e-4)
+    # nothing testable: the prior
+    assert healthy_confidence(-5.0, 100.0, 3, m) == pytest.approx(0.5, abs=1e-4)

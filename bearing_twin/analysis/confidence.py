@@ -63,6 +63,15 @@ def fault_confidence(lead_excess, runner_excess, consistency, model=None):
     return round(logistic(m['fault'], fault_features(lead_excess, runner_excess, consistency)), 4)
 
 
-def healthy_confidence(margin, periods, model=None):
+def healthy_confidence(margin, periods, untestable=0, model=None):
+    """untestable: fault families none of whose lines could be tested in this record (all on shaft
+    harmonics or other families' lines: a 6203's 2 x BSF sits on 4 x shaft). Such a fault would never
+    be seen, so Bayes' rule adds its whole prior to the misses: with the sweep's priors (healthy 1/2,
+    each family 1/6) and the fitted confidence c = 0.5 / (0.5 + misses), the misses of the testable
+    families are (1 - untestable / 3) of 0.5 (1/c - 1) and each untestable family adds 1/6."""
     m = model or _model()
-    return round(logistic(m['healthy'], healthy_features(margin, periods)), 4)
+    c = logistic(m['healthy'], healthy_features(margin, periods))
+    if untestable and c > 0:
+        misses = 0.5 * (1.0 / c - 1.0) * (1.0 - untestable / 3.0) + untestable / 6.0
+        c = 0.5 / (0.5 + misses)
+    return round(c, 4)

@@ -25,7 +25,7 @@ def design(results):
             fx.append(fault_features(ci['lead_excess'], ci['runner_excess'], ci['consistency']))
             fy.append(float(ci['lead'] == r.label))
         else:
-            hx.append(healthy_features(ci['margin'], ci['periods']))
+            hx.append(healthy_features(ci['margin'], ci['periods']))   # the twin's lines are all testable
             hy.append(float(r.label == 'healthy'))
     return (np.array(fx).reshape(-1, 4), np.array(fy), np.array(hx).reshape(-1, 3), np.array(hy))
 

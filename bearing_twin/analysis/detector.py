@@ -208,19 +208,23 @@ def _spectra(x, y, fs, ff, geometry, shaft_hz, max_f, settings, details):
     out = []
     f, a = squared_envelope_spectrum(y, fs, None, max_f)
     ev = family_evidence(f, a, geometry, shaft_hz, settings, max_f)
-    out.append({'method': SPECTRA[0], 'band_hz': (0.0, fs / 2), 'spectrum': (f, a), 'evidence': ev,
-                'lp': {t: ev[t].log_p_own for t in FAULT_TYPES}})
+    out.append(_entry(SPECTRA[0], (0.0, fs / 2), (f, a), ev))
     r = lpc_residual(x, fs)
     kg = _kurtogram_band(r, fs, ff, settings)
     details['kurtogram'] = {'band_hz': list(kg.band_hz), 'kurtosis': round(kg.kurtosis, 3)}
     f, a = squared_envelope_spectrum(r, fs, kg.band_hz, max_f)
     ev = family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(kg.band_hz)))
-    out.append({'method': SPECTRA[1], 'band_hz': kg.band_hz, 'spectrum': (f, a), 'evidence': ev,
-                'lp': {t: ev[t].log_p_own for t in FAULT_TYPES}})
+    out.append(_entry(SPECTRA[1], kg.band_hz, (f, a), ev))
     summed = _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details)
     if summed is not None:
         out.append(summed)
     return out
+
+
+def _entry(method, band, spectrum, evidence):
+    return {'method': method, 'band_hz': band, 'spectrum': spectrum, 'evidence': evidence,
+            'lp': {t: evidence[t].log_p_own for t in FAULT_TYPES},
+            'n_own': {t: evidence[t].n_own for t in FAULT_TYPES}}
 
 
 def _testable_hz(band):
@@ -261,8 +265,9 @@ def _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details):
                            'combined_decades': {t: round(strength(lp[t]), 2) for t in FAULT_TYPES}}
     lead = min(lp, key=lp.get)
     i = int(np.argmin([ev[lead].log_p_own for ev in evs]))
-    return {'method': SPECTRA[2], 'band_hz': bands[i], 'spectrum': (f, spectra[i]), 'evidence': evs[i],
-            'lp': lp, 'all_evidence': evs}
+    entry = _entry(SPECTRA[2], bands[i], (f, spectra[i]), evs[i])
+    entry.update(lp=lp, all_evidence=evs, n_own={t: sum(ev[t].n_own for ev in evs) for t in FAULT_TYPES})
+    return entry
 
 
 def _refine_speed(x, y, fs, shaft_hz, settings):
@@ -305,11 +310,15 @@ def _decide(spectra, duration_s, ff, settings, details):
         lead = max(own, key=own.get)
         margin = own[lead] - threshold
         periods = duration_s * min(ff['bpfo'], 2 * ff['bsf'])
-        conf = healthy_confidence(margin, periods)
+        untestable = [t for t in FAULT_TYPES if not any(s['n_own'][t] for s in spectra)]
+        conf = healthy_confidence(margin, periods, len(untestable))
         details['confidence_inputs'] = {'kind': 'healthy', 'margin': round(margin, 4),
-                                        'periods': round(periods, 2)}
+                                        'periods': round(periods, 2), 'untestable': untestable}
         evidence.append(f'no family significant at pfa {settings.pfa:g}: strongest {lead} '
                         f'{own[lead]:.1f} decades, needs {threshold:.1f}')
+        for t in untestable:
+            evidence.append(f'{t} could not be tested: every line of it sits on a shaft harmonic or '
+                            'another family\'s line')
         if conf < 0.9:
             evidence.append(f'a small fault could be missed: {periods:.0f} impact periods in '
                             f'{duration_s:.2f} s')
