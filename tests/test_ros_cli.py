@@ -1,4 +1,5 @@
 """`bearing-twin up`, `demo` and `bench-realtime` as a user runs them: separate processes, clean stops."""
+import re
 import signal
 import subprocess
 import sys
@@ -55,6 +56,9 @@ def test_demo_shows_healthy_then_the_outer_race_spall_and_exits_0(tmp_path):
     assert any('healthy bearing' in ln and ' healthy ' in ln for ln in verdict_lines)
     assert any('spall present' in ln and 'outer_race' in ln and 'ERROR' in ln for ln in verdict_lines)
     assert 'fault flags there: 0' in res.stdout and 'detection: first outer_race verdict' in res.stdout
+    # the spall is flagged within 3 s of its injection (the analysis node's decision at its default pfa)
+    delay = re.search(r'detection: first outer_race verdict ([0-9.]+) s after', res.stdout)
+    assert delay and float(delay.group(1)) < 3.0, res.stdout
     # the demo records its stack into a bag and writes the rerun recording of it next to the bag
     bag, rrd = out / 'demo.mcap', out / 'demo.rrd'
     check_rosbag2(bag)
