@@ -27,6 +27,7 @@ from bearing_twin.ros.messages import ns_to_stamp, pointcloud_arrays, stamp_to_n
 from bearing_twin.ros.topics import TOPICS, msg_class, qos_profile
 from bearing_twin.viz.logger import TwinLogger
 from bearing_twin.viz.markers import DEFAULT_BEARING, geometry
+from bearing_twin.viz.rates import Rates
 from bearing_twin.viz.sinks import DEFAULT_CONNECT, open_recording
 from bearing_twin.viz.verdicts import belongs, status_of
 
@@ -90,9 +91,17 @@ class RerunBridge(Node):
         if not 0.0 <= batch_s <= 2.0:
             raise UserError(f'batch_s={batch_s}: must be between 0 and 2 s')
         status_period_s = float(d('status_period_s', 1.0).value)
+        # full rate for full_rate_burst_s of every full_rate_period_s, and for the last recent_s at exit
+        default = Rates()
+        rates = Rates(period_s=float(d('full_rate_period_s', default.period_s).value),
+                      burst_s=float(d('full_rate_burst_s', default.burst_s).value),
+                      recent_s=float(d('recent_s', default.recent_s).value))
+        if rates.period_s <= 0 or rates.burst_s < 0 or rates.recent_s < 0:
+            raise UserError(f'full_rate_period_s={rates.period_s} must be > 0, full_rate_burst_s and '
+                            f'recent_s >= 0')
         self._ns = self.get_namespace().rstrip('/')
         self._rec = recording
-        self._log = TwinLogger(recording, batch_s=batch_s, n_harmonics=n_harmonics)
+        self._log = TwinLogger(recording, batch_s=batch_s, n_harmonics=n_harmonics, rates=rates)
         subs = {}
         for key, cb in (('vibration', self._on_vibration), ('signals', self._on_signals),
                         ('speed', self._on_speed), ('envelope_spectrum', self._on_spectrum),
@@ -189,6 +198,7 @@ class RerunBridge(Node):
             'vibration_messages': self._vib.messages, 'gaps': self._vib.gaps,
             'vibration_first_ns': self._vib.first_ns or 0, 'vibration_end_ns': self._vib.next_ns or 0,
             'vibration_samples_logged': rows.get('twin/accel', 0),
+            'vibration_decimated_logged': rows.get('twin/accel_decimated', 0),
             'signals_messages': self._sig.messages, 'signals_gaps': self._sig.gaps,
             'signals_first_ns': self._sig.first_ns or 0, 'signals_end_ns': self._sig.next_ns or 0,
             'signals_samples_logged': rows.get('twin/speed', 0),
@@ -219,7 +229,7 @@ class RerunBridge(Node):
         self._diag.publish(array)
 
     def close(self):
-        self._log.flush()
+        self._log.flush(final=True)
         self._rec.flush()
 
 

@@ -142,7 +142,7 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
                     end = st.values.get('window_end_ns', '')
                     last_shaft[int(end) if end.isdigit() else stamp] = st.number('shaft_hz')
                     verdict_bearing = verdict_bearing or st.values.get('bearing') or None
-    log.flush()
+    log.flush(final=True)
     if bearing is None:
         bearing = verdict_bearing or _recorded_bearing(meta) or (
             IMPORTED_BEARING if 'bearing_twin_import' in meta else DEFAULT_BEARING)
@@ -171,6 +171,6 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
     rec.disconnect()
     return {'bag': str(bag_path), 'rrd': str(rrd_path) if rrd_path else None, 'bearing': bearing,
             'namespace': ns, 'duration_s': sum(len(b[2]) / b[1] for b in blocks), 'rows': dict(log.rows),
-            'spectra': log.spectra,
+            'spectra': log.spectra, 'rates_hz': dict(log.rates_hz),
             'verdicts': log.verdicts, 'verdicts_from': 'analysis of the bag' if analysed else 'the bag',
             'analysis_channel': field, 'notes': notes, 'seconds': time.perf_counter() - t0}

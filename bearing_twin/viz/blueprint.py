@@ -1,8 +1,12 @@
-"""The screen a first-time user sees: time series on top, envelope spectrum below, verdict log beside.
+"""The screen a first-time user sees: time series on top, envelope spectrum below, verdicts beside.
 
 Vibration and phase currents show the last 0.2 s before the time cursor (a few fault impacts, ten
-supply cycles), speed and torques the last 10 s; the spectrum view shows the latest spectrum at the
+supply cycles), speed and torques the last 10 s. The fast plots show the full-rate series and, paler,
+the decimated one of the whole run (bearing_twin.viz.rates); the slow ones only the decimated one. The
+electromagnetic torque, the load and the bearing's friction (a hundred times smaller) have a plot each. The spectrum view shows the latest spectrum at the
 cursor with the fault-frequency markers (legend: BPFO, BPFI, 2xBSF, FTF; harmonics in the same colour).
+The verdict log takes a third of the width and shows the time, the level and the line itself, which
+verdicts.verdict_text keeps short enough to be read whole there (about 60 characters at 1920 px).
 """
 import rerun.blueprint as rrb
 
@@ -10,6 +14,10 @@ from bearing_twin.viz import entities as E
 
 FAST_WINDOW_S = 0.2
 SLOW_WINDOW_S = 10.0
+# screen shares: signals and spectrum | verdicts, and the verdict log over the confidence trace
+COLUMN_SHARES = [2, 1]
+LOG_ROW_SHARES = [3, 1]
+VERDICT_COLUMNS = ['loglevel', 'body']       # no entity path: the line says what it is
 
 
 def _window(seconds):
@@ -18,9 +26,16 @@ def _window(seconds):
                                 end=rrb.TimeRangeBoundary.cursor_relative())
 
 
-def _series_view(series, title, seconds, extra=()):
-    return rrb.TimeSeriesView(origin='/', contents=[series.path] + [s.path for s in extra],
-                              name=f'{title} ({series.unit})', time_ranges=_window(seconds))
+def title(series, what) -> str:
+    return f'{what} ({series.unit})'
+
+
+def _series_view(series, what, seconds, extra=()):
+    paths = []
+    for s in (series, *extra):
+        paths += [s.decimated_path] if s.decimated_hz else []
+        paths += [s.path] if s.full_rate or not s.decimated_hz else []
+    return rrb.TimeSeriesView(origin='/', contents=paths, name=title(series, what), time_ranges=_window(seconds))
 
 
 def blueprint() -> rrb.Blueprint:
@@ -28,18 +43,24 @@ def blueprint() -> rrb.Blueprint:
         rrb.Horizontal(_series_view(E.ACCEL, 'outer-ring acceleration', FAST_WINDOW_S),
                        _series_view(E.DISP, 'outer-ring displacement', FAST_WINDOW_S)),
         rrb.Horizontal(_series_view(E.SPEED, 'shaft speed', SLOW_WINDOW_S, extra=(E.SPEED_MEAN,)),
-                       _series_view(E.TORQUE, 'torque', SLOW_WINDOW_S),
+                       _series_view(E.TORQUE, 'electromagnetic torque', SLOW_WINDOW_S),
+                       _series_view(E.LOAD, 'load torque', SLOW_WINDOW_S),
+                       _series_view(E.FRICTION, 'bearing friction', SLOW_WINDOW_S),
                        _series_view(E.CURRENT, 'phase currents', FAST_WINDOW_S)),
         row_shares=[3, 2])
-    spectrum = rrb.BarChartView(origin='/', contents=[E.SPECTRUM, E.MARKERS + '/**'],
-                                name='envelope spectrum (Hz) and fault frequencies',
+    spectrum = rrb.BarChartView(origin='/', contents=[E.SPECTRUM, *E.MARKER_PATHS],
+                                name=f'envelope spectrum ({E.SPECTRUM_UNIT}) over frequency (Hz), '
+                                     'fault frequencies f, 2f, 3f',
                                 plot_legend=rrb.Corner2D.RightTop)
     log = rrb.Vertical(
-        rrb.TextLogView(origin='/', contents=[E.VERDICTS, E.HEALTH], name='verdicts'),
-        rrb.TimeSeriesView(origin='/', contents=[E.CONFIDENCE], name='verdict confidence'),
-        row_shares=[4, 1])
+        rrb.TextLogView(origin='/', contents=[E.VERDICTS, E.HEALTH], name='verdicts',
+                        columns=rrb.TextLogColumns(timeline_columns=[E.TIMELINE],
+                                                   text_log_columns=VERDICT_COLUMNS)),
+        rrb.TimeSeriesView(origin='/', contents=[E.CONFIDENCE], name='verdict confidence (0 to 1)',
+                           axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
+        row_shares=LOG_ROW_SHARES)
     return rrb.Blueprint(
-        rrb.Horizontal(rrb.Vertical(signals, spectrum, row_shares=[3, 2]), log, column_shares=[3, 1]),
+        rrb.Horizontal(rrb.Vertical(signals, spectrum, row_shares=[3, 2]), log, column_shares=COLUMN_SHARES),
         # the time panel stays open: it is how one scrubs back to an impact or a verdict
         rrb.BlueprintPanel(state='collapsed'), rrb.SelectionPanel(state='collapsed'),
         rrb.TimePanel(state='expanded'))

@@ -4,13 +4,17 @@ Samples arrive in blocks (one PointCloud2 per chunk of the twin); each block bec
 sent with ``send_columns``, never a log call per sample. Blocks are gathered until ``batch_s`` of data
 time is buffered per entity, which divides the number of calls (each costs about 0.3 ms here) without
 delaying the picture by more than that. Every row is placed at its sample's own time,
-header.stamp + t_offset, on the timeline TIMELINE.
+header.stamp + t_offset, on the timeline TIMELINE. Which samples go at the full rate and which only
+decimated: bearing_twin.viz.rates (``flush(final=True)`` at the end sends the recent full-rate window).
 """
+from collections import deque
+
 import numpy as np
 import rerun as rr
 
 from bearing_twin.viz import entities as E
 from bearing_twin.viz.markers import fault_markers
+from bearing_twin.viz.rates import Decimator, Rates, factor_for, in_bursts
 from bearing_twin.viz.verdicts import ERROR, OK, RERUN_LEVEL, WARN, health_text, verdict_text
 
 DEFAULT_BATCH_S = 0.1
@@ -32,8 +36,13 @@ class _Buffer:
 class TwinLogger:
     """Writes one twin's data into ``recording`` (a rerun.RecordingStream) at the paths of entities."""
 
-    def __init__(self, recording, batch_s=DEFAULT_BATCH_S, n_harmonics=3):
+    def __init__(self, recording, batch_s=DEFAULT_BATCH_S, n_harmonics=3, rates=Rates()):
         self.rec = recording
+        self.rates = rates
+        self._origin_ns = None        # data time of the first sample: the full-rate bursts count from it
+        self._decimators = {}         # path -> [Decimator, sample period ns, expected next time ns]
+        self._recent = {}             # path -> deque of (times, values) at full rate outside the bursts
+        self.rates_hz = {}            # path -> sample rate of what it holds (full and decimated)
         self.batch_ns = int(batch_s * 1e9)
         self.n_harmonics = int(n_harmonics)
         self.wall_clock = None        # decided by the first stamp (entities.WALL_CLOCK_FROM_NS)
@@ -85,10 +94,50 @@ class TwinLogger:
                         recording=self.rec)
         self.rows[path] = self.rows.get(path, 0) + len(t)
 
-    def flush(self):
-        """Send every buffered block (end of a bag, shutdown of the bridge)."""
+    def flush(self, final=False):
+        """Send every buffered block; ``final`` (end of a bag, shutdown of the bridge): the recent
+        full-rate window too."""
+        if final:
+            for path, blocks in self._recent.items():
+                for t, v in blocks:
+                    self._add(path, t, v)
+            self._recent.clear()
         for path in list(self._buffers):
             self._send(path)
+
+    def _keep_recent(self, path, t, v):
+        if self.rates.recent_s <= 0 or not len(t):
+            return
+        q = self._recent.setdefault(path, deque())
+        q.append((t, v))
+        horizon = int(t[-1]) - round(self.rates.recent_s * 1e9)
+        while q and q[0][0][-1] < horizon:
+            q.popleft()
+        if q and q[0][0][0] < horizon:
+            t0, v0 = q[0]
+            keep = t0 >= horizon
+            q[0] = (t0[keep], v0[keep])
+
+    def _decimated(self, series, t, v):
+        """The whole-run series: the block through the series' decimator (restarted at a gap)."""
+        state = self._decimators.get(series.path)
+        period = (int(t[-1]) - int(t[0])) / (len(t) - 1) if len(t) > 1 else (state[1] if state else None)
+        if period is None or period <= 0:
+            return
+        if state is None or abs(period - state[1]) > 1e-6 * state[1] or abs(int(t[0]) - state[2]) > period / 2:
+            fs = 1e9 / period
+            state = [Decimator(factor_for(fs, series.decimated_hz)), period, None]
+            self._decimators[series.path] = state
+            rate = fs / state[0].factor
+            self.rates_hz[series.decimated_path] = rate
+            label = f'{rate / 1e3:g} kHz' if rate >= 1e3 else f'{rate:g} Hz'
+            # the decimated lines: the series' colours, paler, so the full-rate lines stand out on them
+            self._style(series.decimated_path, [f'{n}, {label}' for n in series.names],
+                        [tuple(int(c + (255 - c) * 0.55) for c in col) for col in series.colors])
+        state[2] = int(t[-1]) + round(period)
+        td, vd = state[0].add(t, v)
+        if len(td):
+            self._add(series.decimated_path, td, vd)
 
     @staticmethod
     def _sample_times(stamp_ns, cols):
@@ -98,12 +147,33 @@ class TwinLogger:
         return int(stamp_ns) + np.round(np.asarray(t_off, dtype=np.float64) * 1e9).astype(np.int64)
 
     def _series(self, series, t_ns, cols):
-        if all(f in cols for f in series.fields):
-            self._style(series.path, series.names, series.colors)
-            self._add(series.path, t_ns, np.column_stack([np.asarray(cols[f], dtype=np.float64)
-                                                          for f in series.fields]))
-            return True
-        return False
+        if not all(f in cols for f in series.fields) or not len(t_ns):
+            return False
+        v = np.column_stack([np.asarray(cols[f], dtype=np.float64) for f in series.fields])
+        if series.scale != 1.0:
+            v = v * series.scale
+        if self._origin_ns is None:
+            self._origin_ns = int(t_ns[0])
+        if len(t_ns) > 1:
+            self.rates_hz.setdefault(series.path, 1e9 * (len(t_ns) - 1) / float(t_ns[-1] - t_ns[0]))
+        if series.decimated_hz:
+            self._decimated(series, t_ns, v)
+            if not series.full_rate:
+                return True
+            full = in_bursts(t_ns, self._origin_ns, self.rates)
+            self._keep_recent(series.path, t_ns[~full], v[~full])
+            if full.any() and not full[-1]:
+                self._break(series.path, int(t_ns[full][-1]) + 1)
+            t_ns, v = t_ns[full], v[full]
+        self._style(series.path, series.names, series.colors)
+        if len(t_ns):
+            self._add(series.path, t_ns, v)
+        return True
+
+    def _break(self, path, t_ns):
+        """End a burst: a Clear just after its last sample, so no line is drawn to the next one."""
+        self._set_time(t_ns)
+        self.rec.log(path, rr.Clear(recursive=False))
 
     def vibration(self, stamp_ns, cols):
         """One bearing/vibration cloud: outer-ring acceleration (and displacement where present)."""
@@ -114,8 +184,8 @@ class TwinLogger:
             if fields:
                 names = [k[len('accel_'):] if k.startswith('accel_') else k for k in fields]
                 colors = tuple((E.ACCEL.colors * len(fields))[:len(fields)])
-                self._series(E.Series(E.ACCEL.path, tuple(fields), tuple(names), E.ACCEL.unit, colors),
-                             t, cols)
+                self._series(E.Series(E.ACCEL.path, tuple(fields), tuple(names), E.ACCEL.unit, colors,
+                                      decimated_hz=E.ACCEL.decimated_hz), t, cols)
         self._series(E.DISP, t, cols)
 
     def signals(self, stamp_ns, cols):
@@ -140,6 +210,11 @@ class TwinLogger:
         if freq.size == 0:
             return
         df = float(np.median(np.diff(freq))) if freq.size > 1 else 1.0
+        # the detector's spectrum is of a pre-whitened signal, in no physical unit: shown over its median
+        # (the floor), a line reads as how many times the floor it stands (entities.SPECTRUM_UNIT)
+        floor = float(np.median(amp))
+        if floor > 0:
+            amp = amp / floor
         self._set_time(stamp_ns)
         self.rec.log(E.SPECTRUM, rr.BarChart(amp, abscissa=freq, widths=np.full(freq.size, df, np.float32),
                                              color=(31, 119, 180)))

@@ -19,6 +19,7 @@ class Entity:
     rows: int = 0
     times: list = field(default_factory=list)        # np.int64 arrays, one per chunk
     columns: dict = field(default_factory=dict)      # component column name -> [arrow arrays]
+    clears: list = field(default_factory=list)       # times (ns) of the Clears that break a line
 
     def time_ns(self) -> np.ndarray:
         return np.sort(np.concatenate(self.times)) if self.times else np.zeros(0, np.int64)
@@ -58,8 +59,13 @@ def read_rrd(path, with_values=True) -> dict:
             continue
         p = ch.entity_path.lstrip('/')
         e = out.setdefault(p, Entity(p))
+        t = np.asarray(pc.cast(rb.column(TIMELINE), pa.int64()).to_numpy(zero_copy_only=False))
+        components = [n for n in rb.schema.names if ':' in n]
+        if components and all(n.startswith('Clear:') for n in components):
+            e.clears += t.tolist()       # not data: where a line stops (the end of a full-rate burst)
+            continue
         e.rows += ch.num_rows
-        e.times.append(np.asarray(pc.cast(rb.column(TIMELINE), pa.int64()).to_numpy(zero_copy_only=False)))
+        e.times.append(t)
         if with_values:
             for name in rb.schema.names:
                 if ':' in name:

@@ -54,20 +54,21 @@ def belongs(status: Status, namespace: str) -> bool:
 
 
 def verdict_text(s: Status) -> str:
-    """One log line: the node's message, then the shaft speed and the fault frequencies it used."""
-    parts = [s.message]
+    """One short log line that the verdict panel shows whole: verdict, confidence, shaft speed.
+
+    The fault frequencies stand in the spectrum as its markers; a status without a verdict (the window
+    filling, no speed, a refused window) is its message.
+    """
+    conf = s.number('confidence')
+    verdict = s.values.get('verdict')
+    if not verdict or conf is None:
+        return s.message
+    parts = [verdict if verdict in ('healthy', 'unclear') else f'{verdict} fault', f'confidence {conf:.2f}']
     shaft = s.number('shaft_hz')
     if shaft:
-        parts.append(f'shaft {shaft * 60:.0f} rpm ({shaft:.2f} Hz)')
-    bsf = s.number('bsf_hz')
-    lines = [('BPFO', s.number('bpfo_hz')), ('BPFI', s.number('bpfi_hz')),
-             ('2xBSF', 2 * bsf if bsf is not None else None), ('FTF', s.number('ftf_hz'))]
-    if all(v is not None for _, v in lines):
-        parts.append(', '.join(f'{label} {v:.1f} Hz' for label, v in lines))
-    if s.values.get('bearing'):
-        parts.append(f'bearing {s.values["bearing"]}')
-    return '; '.join(parts)
+        parts.append(f'{shaft * 60:.0f} rpm')
+    return ', '.join(parts)
 
 
 def health_text(s: Status) -> str:
-    return f'{LEVEL_NAME.get(s.level, s.level)}: {s.message}'
+    return f'twin {LEVEL_NAME.get(s.level, s.level)}: {s.message}'
