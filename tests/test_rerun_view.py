@@ -36,7 +36,8 @@ def faulty_bag(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def faulty_rrd(faulty_bag):
-    rrd = faulty_bag.with_suffix('.rrd')
+    # not the bag's default FILE.rrd, which the bad-input tests below may leave half written
+    rrd = faulty_bag.with_name('outer_view.rrd')
     summary = record_bag(faulty_bag, rrd)
     return summary, read_rrd(rrd)
 
@@ -48,17 +49,18 @@ def bag_clouds(path, topic):
 
 def test_entity_paths_and_samples_per_series_match_the_bag(faulty_bag, faulty_rrd):
     summary, rrd = faulty_rrd
-    assert {E.ACCEL.path, E.DISP.path, E.SPEED.path, E.TORQUE.path, E.CURRENT.path,
-            E.SPECTRUM, E.VERDICTS, E.CONFIDENCE} <= set(rrd)
-    assert E.SPEED_MEAN.path not in rrd      # motor/signals carries the speed sample by sample
-    assert {E.marker_path(f) for f in E.MARKER_FAMILIES} <= set(rrd)
+    assert {E.ACCEL.path, E.DISP.path, E.CURRENT.path, E.SPECTRUM, E.VERDICTS, E.CONFIDENCE} <= set(rrd)
+    assert {s.decimated_path for s in E.ALL_SERIES if s.decimated_hz} <= set(rrd)
+    # speed and torques: decimated only; motor/signals carries the speed sample by sample
+    assert not {E.SPEED.path, E.TORQUE.path, E.LOAD.path, E.FRICTION.path, E.SPEED_MEAN.path} & set(rrd)
+    assert set(E.MARKER_PATHS) <= set(rrd)
     vib = bag_clouds(faulty_bag, '/bearing/vibration')
     sig = bag_clouds(faulty_bag, '/motor/signals')
     n_vib = sum(c['t_offset'].size for _, c in vib)
     n_sig = sum(c['t_offset'].size for _, c in sig)
     assert n_vib == int(BAG_S * 50000) and n_sig == int(BAG_S * 5000)
-    for path, n in ((E.ACCEL.path, n_vib), (E.DISP.path, n_vib), (E.SPEED.path, n_sig),
-                    (E.TORQUE.path, n_sig), (E.CURRENT.path, n_sig)):
+    # a 2 s bag lies inside the recent window: every sample at the full rate too
+    for path, n in ((E.ACCEL.path, n_vib), (E.DISP.path, n_vib), (E.CURRENT.path, n_sig)):
         assert rrd[path].rows == n == summary['rows'][path], path
     # every sample at its own time: header.stamp + t_offset, 20 us apart, and the bag's values
     t = rrd[E.ACCEL.path].time_ns()
@@ -68,6 +70,9 @@ def test_entity_paths_and_samples_per_series_match_the_bag(faulty_bag, faulty_rr
     a = scalars(rrd[E.ACCEL.path])
     np.testing.assert_array_equal(a[:, 0], np.concatenate([c['accel_x'] for _, c in vib]))
     np.testing.assert_array_equal(a[:, 1], np.concatenate([c['accel_y'] for _, c in vib]))
+    # displacement in um, as its plot is named
+    np.testing.assert_array_equal(scalars(rrd[E.DISP.path])[:, 1],
+                                  np.concatenate([c['disp_y'] for _, c in vib]).astype(np.float64) * 1e6)
     cur = scalars(rrd[E.CURRENT.path])
     assert cur.shape == (n_sig, 3)
     np.testing.assert_array_equal(cur[:, 2], np.concatenate([c['current_c'] for _, c in sig]))
@@ -83,9 +88,9 @@ def test_outer_race_bag_shows_bpfo_in_spectrum_markers_and_verdicts(faulty_rrd):
     texts = rrd[E.VERDICTS].values('TextLog:text')
     levels = [v[0] for v in rrd[E.VERDICTS].values('TextLog:level')]
     assert levels == ['ERROR'] * n, texts            # a fault verdict is an ERROR-level line
-    assert all(t[0].startswith('outer_race fault') and 'BPFO' in t[0] for t in texts)
+    assert all(t[0].startswith('outer_race fault, confidence 0.') and t[0].endswith(' rpm') for t in texts)
     geom = bearing_by_designation('6203_paper')
-    speed = scalars(rrd[E.SPEED.path])[:, 0].mean() / (2 * np.pi)
+    speed = scalars(rrd[E.SPEED.decimated_path])[:, 0].mean() / (2 * np.pi)
     bpfo = fault_frequencies(geom, speed)['bpfo']
     marks = tensor_values(rrd[E.marker_path('bpfo')].values('BarChart:abscissa')[-1])
     np.testing.assert_allclose(marks, [bpfo, 2 * bpfo, 3 * bpfo], rtol=2e-3)
@@ -166,8 +171,8 @@ def test_bag_with_recorded_verdicts_is_shown_as_recorded(tmp_path):
     d = read_rrd(rrd)
     assert d[E.VERDICTS].rows == 1
     assert d[E.VERDICTS].values('TextLog:level') == [['WARN']]
-    assert d[E.VERDICTS].values('TextLog:text')[0][0].startswith('unclear (confidence 0.40); shaft 1500 rpm')
-    assert d[E.HEALTH].values('TextLog:text') == [['WARN: late ticks']]   # OK health is not logged
+    assert d[E.VERDICTS].values('TextLog:text') == [['unclear, confidence 0.40, 1500 rpm']]
+    assert d[E.HEALTH].values('TextLog:text') == [['twin WARN: late ticks']]   # OK health is not logged
     assert d[E.HEALTH].values('TextLog:level') == [['WARN']]
     assert d[E.SPECTRUM].rows == 1
     bpfo = fault_frequencies(bearing_by_designation('6205'), 25.0)['bpfo']   # the verdict's bearing and speed
@@ -179,16 +184,19 @@ def test_imported_cwru_recording_views_like_a_twin_bag(tmp_path):
     if not src.exists():
         pytest.skip(f'{src} is absent (../shared beside the repository holds the CWRU data)')
     from bearing_twin.bags.importer import import_to_bag
+    from bearing_twin.viz.rates import fir_taps
     bag = tmp_path / 'cwru.mcap'
     info = import_to_bag(src, bag)
     rrd = tmp_path / 'cwru.rrd'
     assert main(['view', str(bag), '--rrd', str(rrd)]) == 0
     d = read_rrd(rrd)
-    assert d[E.ACCEL.path].rows == info['samples'] and scalars(d[E.ACCEL.path]).shape[1] == 1
-    assert E.DISP.path not in d and E.SPEED.path not in d        # an accelerometer channel, nothing else
+    # 12 kHz: decimated by 2 for the whole run, the full rate in the bursts and the last 2 s
+    assert d[E.ACCEL.decimated_path].rows == pytest.approx(info['samples'] / 2, abs=fir_taps(2).size)
+    assert 2.5 * 12000 <= d[E.ACCEL.path].rows < info['samples'] and scalars(d[E.ACCEL.path]).shape[1] == 1
+    assert E.DISP.path not in d and E.SPEED.decimated_path not in d   # an accelerometer channel, nothing else
     assert d[E.SPEED_MEAN.path].rows == len(list(open_bag(bag).messages(['/motor/speed'])))
     texts = [v[0] for v in d[E.VERDICTS].values('TextLog:text')]
-    assert texts and all('bearing 6205' in t for t in texts)
+    assert texts
     assert sum(t.startswith('outer_race fault') for t in texts) >= 0.8 * len(texts), texts
     assert d[E.SPECTRUM].rows == len(texts)
 
@@ -233,7 +241,7 @@ def test_bad_input_gives_one_error_line(argv, message, faulty_bag, tmp_path, cap
 
 def test_blueprint_puts_series_on_top_spectrum_below_and_verdicts_beside(faulty_bag, faulty_rrd):
     _, rrd = faulty_rrd
-    bp = blueprint_layout(faulty_bag.with_suffix('.rrd'))
+    bp = blueprint_layout(faulty_bag.with_name('outer_view.rrd'))
     views, boxes = bp['views'], bp['containers']
     root = boxes[bp['root']]
     assert root['kind'] == 'horizontal' and len(root['contents']) == 2
@@ -255,3 +263,95 @@ def test_blueprint_puts_series_on_top_spectrum_below_and_verdicts_beside(faulty_
         assert shown, f'{path} is in no view'
         if path in kind:
             assert shown == [kind[path]]
+
+
+def test_verdict_panel_shows_the_whole_line_without_entity_paths(faulty_bag, faulty_rrd):
+    """A third of the width, time, level and the line; every verdict line fits it."""
+    from bearing_twin.viz.blueprint import VERDICT_LINE_CHARS
+    _, rrd = faulty_rrd
+    bp = blueprint_layout(faulty_bag.with_name('outer_view.rrd'))
+    views, boxes = bp['views'], bp['containers']
+    root = boxes[bp['root']]
+    assert root['shares'] == [2.0, 1.0]               # signals and spectrum | verdicts
+    right = boxes[root['contents'][1]]
+    log_id = right['contents'][0]
+    log = views[log_id]
+    assert log['class'] == 'TextLog' and log['name'] == 'verdicts'
+    assert log['properties']['TextLogColumns'] == {'timeline_columns': [E.TIMELINE],
+                                                   'text_log_columns': ['loglevel', 'body']}
+    assert right['shares'][0] >= 3 * right['shares'][1]   # the log over the confidence trace
+    texts = [t[0] for t in rrd[E.VERDICTS].values('TextLog:text')]
+    assert texts and max(map(len, texts)) <= VERDICT_LINE_CHARS, texts
+    # still readable when verdicts of several namespaces are recorded: the view takes the paths of
+    # the layout, not of a namespace, and the line needs no path to say what it is
+    assert all(not c.startswith('/') or c.count('/') <= 2 for c in log['contents'])
+
+
+def test_plots_name_their_units_and_legends_name_series_not_paths(faulty_bag, faulty_rrd):
+    from bearing_twin.viz.readback import series_names
+    _, rrd = faulty_rrd
+    path = faulty_bag.with_name('outer_view.rrd')
+    views = blueprint_layout(path)['views'].values()
+    names = {v['name'] for v in views}
+    assert {'outer-ring acceleration (m/s²)', 'outer-ring displacement (µm)', 'shaft speed (rad/s)',
+            'motor torque (N m)', 'load (N m)', 'bearing friction (mN m)', 'phase currents (A)',
+            'verdict confidence (0 to 1)'} <= names, names
+    spectrum = next(v for v in views if v['class'] == 'BarChart')
+    assert spectrum['name'].startswith(f'envelope spectrum ({E.SPECTRUM_UNIT})')
+    # the bar chart's legend shows entity paths: its entities are single names at the root
+    assert spectrum['contents'] == [E.SPECTRUM, 'BPFO', 'BPFI', '2xBSF', 'FTF']
+    # each torque on its own axis: no view holds two of them
+    for v in views:
+        assert len({E.TORQUE.decimated_path, E.LOAD.decimated_path, E.FRICTION.decimated_path}
+                   & set(v['contents'])) <= 1
+    legends = series_names(path)
+    assert legends[E.ACCEL.path] == ['x', 'y'] and legends[E.ACCEL.decimated_path] == ['x, 5 kHz', 'y, 5 kHz']
+    assert legends[E.DISP.decimated_path] == ['x, 2.5 kHz', 'y, 2.5 kHz']
+    assert legends[E.FRICTION.decimated_path] == ['bearing friction, 500 Hz']
+    # friction in mN m: about 0.5 mN m for the twin's bearing; the spectrum over its median: floor 1
+    friction = scalars(rrd[E.FRICTION.decimated_path])[:, 0]
+    assert 0.05 < np.median(friction) < 5
+    amp = tensor_values(rrd[E.SPECTRUM].values('BarChart:values')[-1])
+    assert np.median(amp) == pytest.approx(1.0)
+
+
+def test_decimated_and_full_rate_series_agree(tmp_path):
+    """Full rate in bursts and the recent window, the whole run decimated; where both exist, the
+    decimated samples are the stated FIR filter of the full-rate ones at the same times."""
+    from bearing_twin.viz.rates import Rates, fir_taps
+    bag = tmp_path / 'long.mcap'
+    write_twin_bag(Twin(load_config(scenario='default')), 3.0, bag)
+    rates = Rates(period_s=1.0, burst_s=0.25, recent_s=0.5)
+    rrd_path = tmp_path / 'long.rrd'
+    summary = record_bag(bag, rrd_path, rates=rates)
+    rrd = read_rrd(rrd_path)
+    vib = bag_clouds(bag, '/bearing/vibration')
+    t_all = np.concatenate([s + np.round(c['t_offset'] * 1e9).astype(np.int64) for s, c in vib])
+    y_all = np.concatenate([c['accel_y'] for _, c in vib])
+    rel = (t_all - t_all[0]) * 1e-9
+    # the full-rate rows: exactly the samples in a burst or in the last 0.5 s
+    expect = ((t_all - t_all[0]) % 1_000_000_000 < 250_000_000) | (t_all >= t_all[-1] - 500_000_000)
+    full = rrd[E.ACCEL.path]
+    np.testing.assert_array_equal(full.time_ns(), t_all[expect])
+    assert summary['rows'][E.ACCEL.path] == expect.sum() < 0.5 * t_all.size
+    # a Clear after each burst but the last, so that no line joins one burst to the next
+    assert sorted(full.clears) == [int(t_all[np.flatnonzero((rel >= k) & (rel < k + 0.25))[-1]]) + 1
+                                   for k in (0, 1, 2)]
+    # the decimated series: the whole run at 5 kHz, from the first full filter window to the last
+    dec = rrd[E.ACCEL.decimated_path]
+    td = dec.time_ns()
+    h = fir_taps(10)
+    c = (h.size - 1) // 2
+    assert set(np.diff(td)) == {200_000}
+    assert td[0] - t_all[0] <= (c + 10) * 20_000 and t_all[-1] - td[-1] <= (c + 10) * 20_000
+    assert summary['rates_hz'][E.ACCEL.decimated_path] == pytest.approx(5000.0)
+    idx = np.searchsorted(t_all, td)
+    np.testing.assert_array_equal(t_all[idx], td)         # decimated samples sit on input samples
+    want = np.array([h @ y_all[i - c:i + c + 1] for i in idx])
+    np.testing.assert_allclose(scalars(dec)[:, 1], want, rtol=0, atol=1e-9 * np.abs(y_all).max())
+    # and in the recent window the decimated trace follows the full-rate one (the signal lies mostly
+    # below the 2 kHz pass band: 97 % of its power)
+    recent = td > t_all[-1] - 0.5e9 + c * 20_000
+    on_full = np.interp(td[recent], full.time_ns(), scalars(full)[:, 1])
+    err = scalars(dec)[recent, 1] - on_full
+    assert np.sqrt(np.mean(err ** 2)) < 0.3 * np.sqrt(np.mean(on_full ** 2))

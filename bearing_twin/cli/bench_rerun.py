@@ -150,9 +150,11 @@ def follow_twin(follow_s, workdir, startup_timeout_s=60.0, domain_id=None, twin_
             ps = psutil.Process(bridge.pid)
             c0, w0 = sum(ps.cpu_times()[:2]), time.monotonic()
             first, twin_first = dict(probe.latest['/rerun_bridge']), dict(probe.latest.get('/twin', {}))
+            size_first = rrd.stat().st_size if rrd.exists() else 0
             probe.spin_for(follow_s, procs)
             c1, w1 = sum(ps.cpu_times()[:2]), time.monotonic()
             last, twin_last = dict(probe.latest['/rerun_bridge']), dict(probe.latest.get('/twin', {}))
+            size_last = rrd.stat().st_size
             stop_bridge(bridge)
     finally:
         if bridge is not None:
@@ -161,7 +163,8 @@ def follow_twin(follow_s, workdir, startup_timeout_s=60.0, domain_id=None, twin_
         probe.close()
     return {'cpu_percent': 100 * (c1 - c0) / (w1 - w0), 'wall_s': w1 - w0, 'bridge_first': first,
             'bridge': last, 'twin_first': twin_first, 'twin': twin_last,
-            'exit': exit_summary(workdir / 'bridge.log'), 'exit_code': bridge.returncode, 'rrd': str(rrd)}
+            'exit': exit_summary(workdir / 'bridge.log'), 'exit_code': bridge.returncode, 'rrd': str(rrd),
+            'rrd_bytes_first': size_first, 'rrd_bytes_last': size_last}
 
 
 def time_view(bag_s, workdir):
@@ -202,6 +205,13 @@ def run(args):
                              'lag_p99_ms': float(b['lag_p99_ms']), 'lag_max_ms': float(b['lag_max_ms']),
                              'twin_lag_p99_ms': float(f['twin'].get('lag_p99_ms', 'nan')),
                              'vibration_messages': int(b['vibration_messages'])}
+            # what the viewer is sent: the growth of the bridge's .rrd over the span, per second of data
+            # time (the recent full-rate window it adds at exit is a fixed cost, left out here)
+            span_s = (int(b['vibration_end_ns']) - int(f['bridge_first']['vibration_end_ns'])) * 1e-9
+            grown = f['rrd_bytes_last'] - f['rrd_bytes_first']
+            out['bridge'].update({'rrd_bytes_grown': grown, 'data_s': span_s,
+                                  'rrd_bytes_at_exit': Path(f['rrd']).stat().st_size,
+                                  'mb_per_s': grown / 1e6 / span_s if span_s > 0 else float('nan')})
         if not args.skip_view:
             v = time_view(args.bag_s, tmp)
             v['target_s'] = VIEW_TARGET_S
@@ -216,6 +226,9 @@ def run(args):
               f'CPU {b["cpu_percent_of_one_core"]:.1f} % of one core (target <= {BRIDGE_TARGET_PERCENT:g} %), '
               f'gaps {b["gaps"]}, lag p50 {b["lag_p50_ms"]:.0f} ms, p99 {b["lag_p99_ms"]:.0f} ms '
               f'(twin\'s own lag p99 {b["twin_lag_p99_ms"]:.0f} ms)')
+        print(f'bridge recording: {b["rrd_bytes_grown"] / 1e6:.1f} MB over {b["data_s"]:.1f} s of data, '
+              f'{b["mb_per_s"]:.2f} MB/s, {b["mb_per_s"] * 3.6:.1f} GB per hour '
+              f'({b["rrd_bytes_at_exit"] / 1e6:.1f} MB at exit)')
     if 'view' in out:
         v = out['view']
         print(f'view of a {v["bag_s"]:g} s bag: {v["view_wall_s"]:.2f} s wall '

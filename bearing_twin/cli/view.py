@@ -45,7 +45,8 @@ def run(args):
         print(json.dumps(summary))
         return 0
     rows = summary['rows']
-    print(f'{bag}: {summary["duration_s"]:.2f} s, {rows.get("twin/accel", 0)} vibration samples, '
+    print(f'{bag}: {summary["duration_s"]:.2f} s, {rows.get("twin/accel", 0)} vibration samples at the full rate '
+          f'and {rows.get("twin/accel_decimated", 0)} decimated, '
           f'{summary["spectra"]} envelope spectra, {summary["verdicts"]} verdicts '
           f'(from {summary["verdicts_from"]}), bearing {summary["bearing"]}; {summary["seconds"]:.2f} s')
     for note in summary['notes']:

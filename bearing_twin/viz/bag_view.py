@@ -19,6 +19,7 @@ from bearing_twin.ros.topics import TOPICS
 from bearing_twin.viz.bag_analysis import analyse_blocks
 from bearing_twin.viz.logger import TwinLogger
 from bearing_twin.viz.markers import DEFAULT_BEARING, geometry
+from bearing_twin.viz.rates import Rates
 from bearing_twin.viz.sinks import check_rrd_path, open_recording
 from bearing_twin.viz.verdicts import belongs, status_of
 
@@ -73,12 +74,13 @@ def _recording_id(path: Path) -> str:
 
 
 def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=None, channel=None,
-               rpm=None, n_harmonics=3) -> dict:
+               rpm=None, n_harmonics=3, rates=Rates()) -> dict:
     """Write the rerun recording of ``bag_path`` to ``rrd_path`` (or a spawned viewer); a summary dict.
 
     ``bearing``: designation for the fault-frequency markers and the analysis; default: the one the
     bag's verdicts name, else 6203_paper for a twin bag and 6205 for an imported recording.
     ``rpm``: shaft speed for the analysis of a bag without motor/speed (ignored where the bag has it).
+    ``rates``: what is kept at the full rate and what only decimated (bearing_twin.viz.rates).
     """
     if rpm is not None and not (isinstance(rpm, (int, float)) and 0 < rpm < 1e6):
         raise UserError(f'--rpm {rpm}: must be a positive shaft speed in rpm')
@@ -103,7 +105,7 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
 
     rec = open_recording(save=str(rrd_path) if rrd_path else None, spawn=spawn,
                          recording_id=_recording_id(bag_path), name=bag_path.name)
-    log = TwinLogger(rec, batch_s=BAG_BATCH_S, n_harmonics=n_harmonics)
+    log = TwinLogger(rec, batch_s=BAG_BATCH_S, n_harmonics=n_harmonics, rates=rates)
     by_topic = {v: k for k, v in topics.items()}
     blocks, speeds, spectra, field = [], [], [], None
     verdict_bearing, last_shaft = None, {}

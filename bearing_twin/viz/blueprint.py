@@ -18,6 +18,9 @@ SLOW_WINDOW_S = 10.0
 COLUMN_SHARES = [2, 1]
 LOG_ROW_SHARES = [3, 1]
 VERDICT_COLUMNS = ['loglevel', 'body']       # no entity path: the line says what it is
+# the longest verdict line (verdicts.verdict_text) the verdict panel shows whole at 1920 x 1080
+# (docs/figures/rerun_first_screen.png: 'outer_race fault, confidence 0.99, 1499 rpm' uses about half of it)
+VERDICT_LINE_CHARS = 60
 
 
 def _window(seconds):
@@ -43,8 +46,8 @@ def blueprint() -> rrb.Blueprint:
         rrb.Horizontal(_series_view(E.ACCEL, 'outer-ring acceleration', FAST_WINDOW_S),
                        _series_view(E.DISP, 'outer-ring displacement', FAST_WINDOW_S)),
         rrb.Horizontal(_series_view(E.SPEED, 'shaft speed', SLOW_WINDOW_S, extra=(E.SPEED_MEAN,)),
-                       _series_view(E.TORQUE, 'electromagnetic torque', SLOW_WINDOW_S),
-                       _series_view(E.LOAD, 'load torque', SLOW_WINDOW_S),
+                       _series_view(E.TORQUE, 'motor torque', SLOW_WINDOW_S),
+                       _series_view(E.LOAD, 'load', SLOW_WINDOW_S),
                        _series_view(E.FRICTION, 'bearing friction', SLOW_WINDOW_S),
                        _series_view(E.CURRENT, 'phase currents', FAST_WINDOW_S)),
         row_shares=[3, 2])

@@ -34,11 +34,12 @@ DECIMATED_SUFFIX = '_decimated'   # the whole run, anti-alias filtered and decim
 _BLUE, _ORANGE, _GREEN = (31, 119, 180), (255, 127, 14), (44, 160, 44)
 _RED, _PURPLE = (214, 39, 40), (148, 103, 189)
 
-# vibration: 50 kHz in full for the recent window, 5 kHz for the whole run (97 % of the twin's
-# acceleration power lies below the 2 kHz pass band); displacement in um (a few um peak)
+# vibration: 50 kHz in full for the recent window and in bursts; for the whole run 5 kHz for the
+# acceleration (97 % of the twin's acceleration power lies below its 2 kHz pass band) and 2.5 kHz for
+# the displacement (99.8 % below 1 kHz), shown in um (a few um peak)
 ACCEL = Series('twin/accel', ('accel_x', 'accel_y'), ('x', 'y'), 'm/s²', (_BLUE, _ORANGE), decimated_hz=5000.0)
 DISP = Series('twin/disp', ('disp_x', 'disp_y'), ('x', 'y'), 'µm', (_BLUE, _ORANGE), scale=1e6,
-              decimated_hz=5000.0)
+              decimated_hz=2500.0)
 # speed and torques are looked at over 10 s: 500 Hz is 5000 points there, the full rate is not kept
 SPEED = Series('twin/speed', ('speed',), ('shaft speed',), 'rad/s', (_BLUE,), decimated_hz=500.0,
                full_rate=False)

@@ -73,6 +73,18 @@ def read_rrd(path, with_values=True) -> dict:
     return out
 
 
+def series_names(path) -> dict:
+    """entity path -> legend names of its static SeriesLines (the names a plot's legend shows)."""
+    from rerun.chunk import RrdReader
+    out = {}
+    for ch in RrdReader(str(path)).stream().to_chunks():
+        if ch.is_static and not ch.is_empty:
+            rb = ch.to_record_batch()
+            if 'SeriesLines:names' in rb.schema.names:
+                out[ch.entity_path.lstrip('/')] = rb.column('SeriesLines:names').to_pylist()[-1]
+    return out
+
+
 def scalars(entity: Entity) -> np.ndarray:
     """(rows, series) array of a Scalars entity, in time order."""
     parts, order = [], []
@@ -94,9 +106,15 @@ def tensor_values(cell) -> np.ndarray:
 CONTAINER_KINDS = {1: 'tabs', 2: 'horizontal', 3: 'vertical', 4: 'grid'}
 
 
+TEXT_LOG_COLUMN_KINDS = {1: 'entitypath', 2: 'loglevel', 3: 'body'}
+
+
 def blueprint_layout(path) -> dict:
-    """The default blueprint stored in an .rrd: {'root': id, 'views': {id: {class, name, contents}},
-    'containers': {id: {kind, contents}}}; ids are 'view/<uuid>' or 'container/<uuid>'."""
+    """The default blueprint stored in an .rrd: {'root': id, 'views': {id: {class, name, contents,
+    properties}}, 'containers': {id: {kind, contents, shares}}}; ids are 'view/<uuid>' or
+    'container/<uuid>'. ``properties``: {archetype: {field: value}} of the view (TextLogColumns,
+    ScalarAxis, ...); a text log's columns come as {'timeline_columns': [name], 'text_log_columns': [kind]}
+    with the visible ones only. ``shares``: the column or row shares of a horizontal or vertical container."""
     import uuid
     from rerun.chunk import RrdReader
     reader = RrdReader(str(path))
@@ -113,13 +131,23 @@ def blueprint_layout(path) -> dict:
             v = views.setdefault('view/' + vid, {})
             if sub == 'ViewContents':
                 v['contents'] = cols.get('ViewContents:query') or []
-            elif not sub:
+            elif sub == 'TextLogColumns':
+                v.setdefault('properties', {})[sub] = {
+                    'timeline_columns': [c['timeline'] for c in cols.get('TextLogColumns:timeline_columns') or []
+                                         if c['visible']],
+                    'text_log_columns': [TEXT_LOG_COLUMN_KINDS.get(c['kind']) for c in
+                                         cols.get('TextLogColumns:text_log_columns') or [] if c['visible']]}
+            elif sub:
+                v.setdefault('properties', {})[sub] = {k.partition(':')[2]: val for k, val in cols.items()}
+            else:
                 v['class'] = (cols.get('ViewBlueprint:class_identifier') or [None])[0]
                 v['name'] = (cols.get('ViewBlueprint:display_name') or [None])[0]
         elif p.startswith('container/'):
             kind = (cols.get('ContainerBlueprint:container_kind') or [0])[0]
             containers[p] = {'kind': CONTAINER_KINDS.get(kind),
-                             'contents': cols.get('ContainerBlueprint:contents') or []}
+                             'contents': cols.get('ContainerBlueprint:contents') or [],
+                             'shares': cols.get('ContainerBlueprint:col_shares')
+                             or cols.get('ContainerBlueprint:row_shares')}
         elif p == 'viewport' and cols.get('ViewportBlueprint:root_container'):
             root = 'container/' + str(uuid.UUID(bytes=bytes(cols['ViewportBlueprint:root_container'][0])))
     return {'root': root, 'views': views, 'containers': containers}
