@@ -37,21 +37,28 @@ def test_bridge_keeps_up_with_the_real_time_twin_for_30_s(tmp_path, monkeypatch)
     assert abs(received - twin_made) <= 2 * CHUNKS_PER_S      # the two statuses are up to 1 s apart
     # not falling behind: over the last 10 s the newest sample is logged within 1 s of its stamp
     assert float(last['lag_p99_ms']) < 1000 and float(last['lag_last_ms']) < 1000, last
-    # the recording holds exactly what the bridge logged, 1000 samples per chunk, and the analysis
+    # the recording holds exactly what the bridge logged, and the analysis: of 1000 samples per chunk,
+    # every one decimated to 5 kHz (the filter's half length waits at the end) and the full rate in the
+    # bursts (0.5 s in 10 s) and the last 2 s
     rrd = read_rrd(f['rrd'], with_values=False)
     n = int(done['vibration_messages'])
-    assert rrd[E.ACCEL.path].rows == rrd[E.DISP.path].rows == int(done['vibration_samples_logged']) == 1000 * n
+    full = int(done['vibration_samples_logged'])
+    assert rrd[E.ACCEL.path].rows == rrd[E.DISP.path].rows == full
+    assert 2.0 * 50000 <= full <= (2.0 + 0.5 * (n / CHUNKS_PER_S / 10 + 1)) * 50000 < 1000 * n
+    assert rrd[E.ACCEL.decimated_path].rows == int(done['vibration_decimated_logged'])
+    assert abs(int(done['vibration_decimated_logged']) - 100 * n) <= 40    # the filter: 365 taps, 36 outputs
     # motor/signals: 100 samples per chunk, none lost in between; the two topics are matched by discovery
     # and taken at Ctrl-C independently, so their first and last chunks may differ, by well under 1 s
     assert int(done['signals_gaps']) == 0
-    assert rrd[E.SPEED.path].rows == int(done['signals_samples_logged']) == 100 * int(done['signals_messages'])
+    assert rrd[E.SPEED.decimated_path].rows == int(done['signals_samples_logged'])
+    assert abs(int(done['signals_samples_logged']) - 10 * int(done['signals_messages'])) <= 40
     for edge in ('first', 'end'):
         skew_s = (int(done[f'signals_{edge}_ns']) - int(done[f'vibration_{edge}_ns'])) * 1e-9
         assert abs(skew_s) < 1.0, (edge, skew_s)
     assert int(done['signals_messages']) >= n - CHUNKS_PER_S
     assert rrd[E.SPECTRUM].rows == int(done['spectra']) >= 0.8 * FOLLOW_S / 0.5
     assert rrd[E.VERDICTS].rows >= rrd[E.SPECTRUM].rows
-    assert {E.marker_path(fam) for fam in E.MARKER_FAMILIES} <= set(rrd)
+    assert set(E.MARKER_PATHS) <= set(rrd)
     assert float(last['cpu_percent_recent']) < 60      # the benchmark figure is in docs/rerun.md
 
 

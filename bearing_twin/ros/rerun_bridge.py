@@ -201,7 +201,7 @@ class RerunBridge(Node):
             'vibration_decimated_logged': rows.get('twin/accel_decimated', 0),
             'signals_messages': self._sig.messages, 'signals_gaps': self._sig.gaps,
             'signals_first_ns': self._sig.first_ns or 0, 'signals_end_ns': self._sig.next_ns or 0,
-            'signals_samples_logged': rows.get('twin/speed', 0),
+            'signals_samples_logged': rows.get('twin/speed_decimated', 0),
             'spectra': self._log.spectra, 'verdicts': self._log.verdicts,
             'lag_last_ms': (self._lags[-1][1] if self._lags else 0.0) * 1e3,
             'lag_p50_ms': _percentile(lags, 50) * 1e3, 'lag_p99_ms': _percentile(lags, 99) * 1e3,

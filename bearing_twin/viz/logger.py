@@ -18,6 +18,7 @@ from bearing_twin.viz.rates import Decimator, Rates, factor_for, in_bursts
 from bearing_twin.viz.verdicts import ERROR, OK, RERUN_LEVEL, WARN, health_text, verdict_text
 
 DEFAULT_BATCH_S = 0.1
+SLOW_BATCH_NS = 1_000_000_000
 
 
 class _Buffer:
@@ -40,7 +41,7 @@ class TwinLogger:
         self.rec = recording
         self.rates = rates
         self._origin_ns = None        # data time of the first sample: the full-rate bursts count from it
-        self._decimators = {}         # path -> [Decimator, sample period ns, expected next time ns]
+        self._decimators = {}         # path -> [Decimator, sample period ns, expected next ns, Series]
         self._recent = {}             # path -> deque of (times, values) at full rate outside the bursts
         self.rates_hz = {}            # path -> sample rate of what it holds (full and decimated)
         self.batch_ns = int(batch_s * 1e9)
@@ -78,10 +79,10 @@ class TwinLogger:
             self.rec.log(path, rr.SeriesLines(names=list(names), colors=list(colors)), static=True)
             self._styled.add(path)
 
-    def _add(self, path, t_ns, values):
+    def _add(self, path, t_ns, values, batch_ns=None):
         buf = self._buffers.setdefault(path, _Buffer())
         buf.add(t_ns, values)
-        if buf.span_ns() >= self.batch_ns:
+        if buf.span_ns() >= (batch_ns or self.batch_ns):
             self._send(path)
 
     def _send(self, path):
@@ -97,6 +98,8 @@ class TwinLogger:
     def flush(self, final=False):
         """Send every buffered block; ``final`` (end of a bag, shutdown of the bridge): the recent
         full-rate window too."""
+        for state in self._decimators.values():
+            self._drain(state[3], state)
         if final:
             for path, blocks in self._recent.items():
                 for t, v in blocks:
@@ -126,7 +129,10 @@ class TwinLogger:
             return
         if state is None or abs(period - state[1]) > 1e-6 * state[1] or abs(int(t[0]) - state[2]) > period / 2:
             fs = 1e9 / period
-            state = [Decimator(factor_for(fs, series.decimated_hz)), period, None]
+            if state is not None:
+                self._drain(series, state)
+            state = [Decimator(factor_for(fs, series.decimated_hz), min_new=int(self.batch_ns / period)),
+                     period, None, series]
             self._decimators[series.path] = state
             rate = fs / state[0].factor
             self.rates_hz[series.decimated_path] = rate
@@ -137,7 +143,17 @@ class TwinLogger:
         state[2] = int(t[-1]) + round(period)
         td, vd = state[0].add(t, v)
         if len(td):
-            self._add(series.decimated_path, td, vd)
+            self._add(series.decimated_path, td, vd, self._batch_for(series))
+
+    def _batch_for(self, series):
+        # the slow plots (speed, torques) look 10 s back: a second more of delay is not seen there, and
+        # five times fewer sends (about 0.5 ms each) is 1 % of a core less for the live bridge
+        return self.batch_ns if series.full_rate else max(self.batch_ns, SLOW_BATCH_NS)
+
+    def _drain(self, series, state):
+        td, vd = state[0].drain()
+        if len(td):
+            self._add(series.decimated_path, td, vd, self._batch_for(series))
 
     @staticmethod
     def _sample_times(stamp_ns, cols):

@@ -57,10 +57,16 @@ class Decimator:
     (3.6 ms at 50 kHz). A stream restarts (``reset``) at a gap or a new rate.
     """
 
-    def __init__(self, factor: int):
+    def __init__(self, factor: int, min_new: int = 1):
         self.factor = int(factor)
+        self.min_new = int(min_new)   # filter only once this many samples wait (a call costs ~70 us)
         self.h = fir_taps(self.factor) if self.factor > 1 else np.ones(1)
         self.c = (self.h.size - 1) // 2
+        # polyphase (scipy.signal.upfirdn computes only every factor-th output): taps delayed by p so
+        # that the output centred on the first wanted sample falls on one it computes, at k0
+        p = -2 * self.c % self.factor
+        self._hp = np.concatenate([np.zeros(p), self.h])
+        self._k0 = (2 * self.c + p) // self.factor
         self.reset()
 
     def reset(self):
@@ -68,6 +74,7 @@ class Decimator:
         self._x = None
         self._first = 0          # stream index of self._t[0]
         self._next = None        # stream index of the next output
+        self._waiting = 0        # samples added since the last filtering
 
     def add(self, t_ns, values):
         values = np.asarray(values, dtype=np.float64)
@@ -80,13 +87,25 @@ class Decimator:
             self._next = -(-self.c // self.factor) * self.factor     # the first output with a full window
         self._t = np.concatenate([self._t, t_ns])
         self._x = np.concatenate([self._x, values])
+        self._waiting += len(t_ns)
+        if self._waiting < self.min_new:
+            return np.zeros(0, np.int64), np.zeros((0, values.shape[1]))
+        return self.drain()
+
+    def drain(self):
+        """The outputs whose filter window is complete, whatever min_new says."""
+        if self._x is None:
+            return np.zeros(0, np.int64), np.zeros((0, 1))
+        self._waiting = 0
         end = self._first + len(self._t)             # one past the last stream index held
         last = end - 1 - self.c                       # the last output whose window is complete
         if last < self._next:
-            return np.zeros(0, np.int64), np.zeros((0, values.shape[1]))
+            return np.zeros(0, np.int64), np.zeros((0, self._x.shape[1]))
+        from scipy.signal import upfirdn
         m = np.arange(self._next, last + 1, self.factor)
-        windows = np.lib.stride_tricks.sliding_window_view(self._x, self.h.size, axis=0)  # (w, k, taps)
-        y = windows[m - self.c - self._first] @ self.h
+        s0 = int(m[0]) - self.c - self._first         # the first output's window starts here
+        x = self._x[s0:int(m[-1]) + self.c + 1 - self._first]
+        y = upfirdn(self._hp, x, down=self.factor, axis=0)[self._k0:self._k0 + m.size]
         t = self._t[m - self._first]
         self._next = int(m[-1]) + self.factor
         keep_from = self._next - self.c - self._first
