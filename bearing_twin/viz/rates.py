@@ -16,6 +16,9 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+# imported here, not at the first sample: the import takes about a second, which the live bridge
+# would spend inside a subscription callback while DDS drops the chunks that arrive meanwhile
+from scipy.signal import firwin, kaiserord, upfirdn
 
 ATTENUATION_DB = 60.0
 PASS_FRACTION = 0.8
@@ -41,7 +44,6 @@ def factor_for(fs_hz: float, target_hz) -> int:
 @lru_cache(maxsize=16)
 def fir_taps(factor: int) -> np.ndarray:
     """Odd-length linear-phase low-pass for decimation by ``factor`` (cutoffs relative to fs = 1)."""
-    from scipy.signal import firwin, kaiserord
     nyq_out = 0.5 / factor
     edge = PASS_FRACTION * nyq_out
     numtaps, beta = kaiserord(ATTENUATION_DB, (nyq_out - edge) / 0.5)
@@ -101,7 +103,6 @@ class Decimator:
         last = end - 1 - self.c                       # the last output whose window is complete
         if last < self._next:
             return np.zeros(0, np.int64), np.zeros((0, self._x.shape[1]))
-        from scipy.signal import upfirdn
         m = np.arange(self._next, last + 1, self.factor)
         s0 = int(m[0]) - self.c - self._first         # the first output's window starts here
         x = self._x[s0:int(m[-1]) + self.c + 1 - self._first]
