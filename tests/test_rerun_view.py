@@ -266,7 +266,7 @@ def test_blueprint_puts_series_on_top_spectrum_below_and_verdicts_beside(faulty_
 
 
 def test_verdict_panel_shows_the_whole_line_without_entity_paths(faulty_bag, faulty_rrd):
-    """A third of the width, time, level and the line; every verdict line fits it."""
+    """A third of the width, level and line (no time, no entity path); every verdict line fits it."""
     from bearing_twin.viz.blueprint import VERDICT_LINE_CHARS
     _, rrd = faulty_rrd
     bp = blueprint_layout(faulty_bag.with_name('outer_view.rrd'))
@@ -277,8 +277,7 @@ def test_verdict_panel_shows_the_whole_line_without_entity_paths(faulty_bag, fau
     log_id = right['contents'][0]
     log = views[log_id]
     assert log['class'] == 'TextLog' and log['name'] == 'verdicts'
-    assert log['properties']['TextLogColumns'] == {'timeline_columns': [E.TIMELINE],
-                                                   'text_log_columns': ['loglevel', 'body']}
+    assert log['properties']['TextLogColumns'] == {'timeline_columns': [], 'text_log_columns': ['loglevel', 'body']}
     assert right['shares'][0] >= 3 * right['shares'][1]   # the log over the confidence trace
     texts = [t[0] for t in rrd[E.VERDICTS].values('TextLog:text')]
     assert texts and max(map(len, texts)) <= VERDICT_LINE_CHARS, texts

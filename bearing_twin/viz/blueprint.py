@@ -5,7 +5,7 @@ supply cycles), speed and torques the last 10 s. The fast plots show the full-ra
 the decimated one of the whole run (bearing_twin.viz.rates); the slow ones only the decimated one. The
 electromagnetic torque, the load and the bearing's friction (a hundred times smaller) have a plot each. The spectrum view shows the latest spectrum at the
 cursor with the fault-frequency markers (legend: BPFO, BPFI, 2xBSF, FTF; harmonics in the same colour).
-The verdict log takes a third of the width and shows the time, the level and the line itself, which
+The verdict log takes a third of the width and shows the level and the line itself, which
 verdicts.verdict_text keeps short enough to be read whole there (about 60 characters at 1920 px).
 """
 import rerun.blueprint as rrb
@@ -17,7 +17,10 @@ SLOW_WINDOW_S = 10.0
 # screen shares: signals and spectrum | verdicts, and the verdict log over the confidence trace
 COLUMN_SHARES = [2, 1]
 LOG_ROW_SHARES = [3, 1]
-VERDICT_COLUMNS = ['loglevel', 'body']       # no entity path: the line says what it is
+# level and line only: no entity path (the line says what it is) and no time column (the viewer sizes
+# it from the first rows and cut wall-clock stamps to '21:11:4...'; the row at the time cursor is
+# highlighted, and the confidence trace below has the time axis)
+VERDICT_COLUMNS = ['loglevel', 'body']
 # the longest verdict line (verdicts.verdict_text) the verdict panel shows whole at 1920 x 1080
 # (docs/figures/rerun_first_screen.png: 'outer_race fault, confidence 0.99, 1499 rpm' uses about half of it)
 VERDICT_LINE_CHARS = 60
@@ -57,8 +60,7 @@ def blueprint() -> rrb.Blueprint:
                                 plot_legend=rrb.Corner2D.RightTop)
     log = rrb.Vertical(
         rrb.TextLogView(origin='/', contents=[E.VERDICTS, E.HEALTH], name='verdicts',
-                        columns=rrb.TextLogColumns(timeline_columns=[E.TIMELINE],
-                                                   text_log_columns=VERDICT_COLUMNS)),
+                        columns=rrb.TextLogColumns(timeline_columns=[], text_log_columns=VERDICT_COLUMNS)),
         rrb.TimeSeriesView(origin='/', contents=[E.CONFIDENCE], name='verdict confidence (0 to 1)',
                            axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
         row_shares=LOG_ROW_SHARES)
