@@ -60,7 +60,10 @@ def blueprint() -> rrb.Blueprint:
                                 plot_legend=rrb.Corner2D.RightTop)
     log = rrb.Vertical(
         rrb.TextLogView(origin='/', contents=[E.VERDICTS, E.HEALTH], name='verdicts',
-                        columns=rrb.TextLogColumns(timeline_columns=[], text_log_columns=VERDICT_COLUMNS)),
+                        columns=rrb.TextLogColumns(
+                            # an empty list means the default (the active timeline): hidden explicitly
+                            timeline_columns=[rrb.encodings.TimelineColumn(E.TIMELINE, visible=False)],
+                            text_log_columns=VERDICT_COLUMNS)),
         rrb.TimeSeriesView(origin='/', contents=[E.CONFIDENCE], name='verdict confidence (0 to 1)',
                            axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
         row_shares=LOG_ROW_SHARES)
