@@ -4,10 +4,11 @@
 
 Subscribes to the twin's topics and the analysis node's (relative names, so `-r __ns:=/line1/motor3`
 follows that twin) and to /diagnostics (only the statuses of its own namespace), and logs everything on
-the twin's time line through bearing_twin.viz (the same layout as `bearing-twin view`). Every second it
-publishes its own status '<namespace>/rerun_bridge' on /diagnostics: samples logged, gaps in the
-vibration stamps, lag (wall clock minus the stamp of the last sample logged: meaningful with a real-time
-twin, whose stamps are wall-clock times) and its CPU use. On exit it prints that status as one JSON line.
+the twin's time line through bearing_twin.viz (the same layout as `bearing-twin view`; the 50 kHz series
+decimated for the whole run, the full rate in bursts and for the last 2 s: bearing_twin.viz.rates).
+Every second it publishes its own status '<namespace>/rerun_bridge' on /diagnostics: samples logged,
+gaps in the vibration stamps, lag (wall clock minus the stamp of the last sample logged: meaningful with
+a real-time twin, whose stamps are wall-clock times) and its CPU use. On exit it prints that status as one JSON line.
 motor/speed (chunk means) is followed only until motor/signals arrives, which carries the speed per sample.
 """
 import argparse

@@ -3,8 +3,9 @@
 Vibration and phase currents show the last 0.2 s before the time cursor (a few fault impacts, ten
 supply cycles), speed and torques the last 10 s. The fast plots show the full-rate series and, paler,
 the decimated one of the whole run (bearing_twin.viz.rates); the slow ones only the decimated one. The
-electromagnetic torque, the load and the bearing's friction (a hundred times smaller) have a plot each. The spectrum view shows the latest spectrum at the
-cursor with the fault-frequency markers (legend: BPFO, BPFI, 2xBSF, FTF; harmonics in the same colour).
+electromagnetic torque, the load and the bearing's friction (a hundred times smaller) have a plot each.
+The spectrum view shows the latest spectrum at the cursor, in multiples of its median, with the
+fault-frequency markers (legend: BPFO, BPFI, 2xBSF, FTF; harmonics in the same colour).
 The verdict log takes a third of the width and shows the level and the line itself, which
 verdicts.verdict_text keeps short enough to be read whole there (about 60 characters at 1920 px).
 """
