@@ -18,7 +18,8 @@ from bearing_twin.cli.bench_rerun import (DiagnosticsProbe, follow_twin, start_b
                                           stop_bridge)
 from bearing_twin.ros.launch import NodeSet, NodeSpec, ros_environment  # noqa: E402
 from bearing_twin.viz import entities as E  # noqa: E402
-from bearing_twin.viz.readback import read_rrd  # noqa: E402
+from bearing_twin.viz.blueprint import VERDICT_LINE_CHARS  # noqa: E402
+from bearing_twin.viz.readback import blueprint_layout, covered, read_rrd  # noqa: E402
 
 FOLLOW_S = 30.0
 CHUNKS_PER_S = 50            # the twin publishes one 20 ms chunk per topic at 50 Hz
@@ -92,6 +93,12 @@ def test_bridge_follows_the_twin_of_its_own_namespace_only(tmp_path, monkeypatch
     assert mine[E.ACCEL.path].rows > 0 and mine[E.VERDICTS].rows >= 2
     texts = [t[0] for t in mine[E.VERDICTS].values('TextLog:text')]
     assert all(t.startswith('outer_race fault') or t.startswith('filling') for t in texts), texts
+    # the namespaced twin's recording has the same verdict view, and its lines fit it whole
+    views = blueprint_layout(tmp_path / 'mine.rrd')['views'].values()
+    log = next(v for v in views if v['class'] == 'TextLog')
+    assert log['contents'] == [E.VERDICTS, E.HEALTH] and covered(E.VERDICTS, log['contents'])
+    assert log['properties']['TextLogColumns']['text_log_columns'] == ['loglevel', 'body']
+    assert max(map(len, texts)) <= VERDICT_LINE_CHARS
     # the root bridge saw neither the namespaced topics nor the namespaced statuses on /diagnostics
     assert not {E.ACCEL.path, E.VERDICTS, E.HEALTH, E.SPECTRUM} & set(root), sorted(root)
 

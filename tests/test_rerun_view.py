@@ -281,9 +281,6 @@ def test_verdict_panel_shows_the_whole_line_without_entity_paths(faulty_bag, fau
     assert right['shares'][0] >= 3 * right['shares'][1]   # the log over the confidence trace
     texts = [t[0] for t in rrd[E.VERDICTS].values('TextLog:text')]
     assert texts and max(map(len, texts)) <= VERDICT_LINE_CHARS, texts
-    # still readable when verdicts of several namespaces are recorded: the view takes the paths of
-    # the layout, not of a namespace, and the line needs no path to say what it is
-    assert all(not c.startswith('/') or c.count('/') <= 2 for c in log['contents'])
 
 
 def test_plots_name_their_units_and_legends_name_series_not_paths(faulty_bag, faulty_rrd):
