@@ -19,6 +19,7 @@ class Entity:
     rows: int = 0
     times: list = field(default_factory=list)        # np.int64 arrays, one per chunk
     columns: dict = field(default_factory=dict)      # component column name -> [arrow arrays]
+    clears: list = field(default_factory=list)       # times (ns) of the Clears that break a line
 
     def time_ns(self) -> np.ndarray:
         return np.sort(np.concatenate(self.times)) if self.times else np.zeros(0, np.int64)
@@ -58,12 +59,29 @@ def read_rrd(path, with_values=True) -> dict:
             continue
         p = ch.entity_path.lstrip('/')
         e = out.setdefault(p, Entity(p))
+        t = np.asarray(pc.cast(rb.column(TIMELINE), pa.int64()).to_numpy(zero_copy_only=False))
+        components = [n for n in rb.schema.names if ':' in n]
+        if components and all(n.startswith('Clear:') for n in components):
+            e.clears += t.tolist()       # not data: where a line stops (the end of a full-rate burst)
+            continue
         e.rows += ch.num_rows
-        e.times.append(np.asarray(pc.cast(rb.column(TIMELINE), pa.int64()).to_numpy(zero_copy_only=False)))
+        e.times.append(t)
         if with_values:
             for name in rb.schema.names:
                 if ':' in name:
                     e.columns.setdefault(name, []).append(rb.column(name))
+    return out
+
+
+def series_names(path) -> dict:
+    """entity path -> legend names of its static SeriesLines (the names a plot's legend shows)."""
+    from rerun.chunk import RrdReader
+    out = {}
+    for ch in RrdReader(str(path)).stream().to_chunks():
+        if ch.is_static and not ch.is_empty:
+            rb = ch.to_record_batch()
+            if 'SeriesLines:names' in rb.schema.names:
+                out[ch.entity_path.lstrip('/')] = rb.column('SeriesLines:names').to_pylist()[-1]
     return out
 
 
@@ -88,9 +106,15 @@ def tensor_values(cell) -> np.ndarray:
 CONTAINER_KINDS = {1: 'tabs', 2: 'horizontal', 3: 'vertical', 4: 'grid'}
 
 
+TEXT_LOG_COLUMN_KINDS = {1: 'entitypath', 2: 'loglevel', 3: 'body'}
+
+
 def blueprint_layout(path) -> dict:
-    """The default blueprint stored in an .rrd: {'root': id, 'views': {id: {class, name, contents}},
-    'containers': {id: {kind, contents}}}; ids are 'view/<uuid>' or 'container/<uuid>'."""
+    """The default blueprint stored in an .rrd: {'root': id, 'views': {id: {class, name, contents,
+    properties}}, 'containers': {id: {kind, contents, shares}}}; ids are 'view/<uuid>' or
+    'container/<uuid>'. ``properties``: {archetype: {field: value}} of the view (TextLogColumns,
+    ScalarAxis, ...); a text log's columns come as {'timeline_columns': [name], 'text_log_columns': [kind]}
+    with the visible ones only. ``shares``: the column or row shares of a horizontal or vertical container."""
     import uuid
     from rerun.chunk import RrdReader
     reader = RrdReader(str(path))
@@ -107,13 +131,24 @@ def blueprint_layout(path) -> dict:
             v = views.setdefault('view/' + vid, {})
             if sub == 'ViewContents':
                 v['contents'] = cols.get('ViewContents:query') or []
-            elif not sub:
+            elif sub == 'TextLogColumns':
+                v.setdefault('properties', {})[sub] = {
+                    'timeline_columns': [c['timeline']
+                                         for c in cols.get('TextLogColumns:timeline_columns') or []
+                                         if c['visible']],
+                    'text_log_columns': [TEXT_LOG_COLUMN_KINDS.get(c['kind']) for c in
+                                         cols.get('TextLogColumns:text_log_columns') or [] if c['visible']]}
+            elif sub:
+                v.setdefault('properties', {})[sub] = {k.partition(':')[2]: val for k, val in cols.items()}
+            else:
                 v['class'] = (cols.get('ViewBlueprint:class_identifier') or [None])[0]
                 v['name'] = (cols.get('ViewBlueprint:display_name') or [None])[0]
         elif p.startswith('container/'):
             kind = (cols.get('ContainerBlueprint:container_kind') or [0])[0]
             containers[p] = {'kind': CONTAINER_KINDS.get(kind),
-                             'contents': cols.get('ContainerBlueprint:contents') or []}
+                             'contents': cols.get('ContainerBlueprint:contents') or [],
+                             'shares': cols.get('ContainerBlueprint:col_shares')
+                             or cols.get('ContainerBlueprint:row_shares')}
         elif p == 'viewport' and cols.get('ViewportBlueprint:root_container'):
             root = 'container/' + str(uuid.UUID(bytes=bytes(cols['ViewportBlueprint:root_container'][0])))
     return {'root': root, 'views': views, 'containers': containers}
