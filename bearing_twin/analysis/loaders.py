@@ -29,8 +29,11 @@ class Recording:
     speed_rad_s: np.ndarray | None = None        # per-sample shaft speed where the file has one
 
 
-def load_signal(path, channel=None, fs=None, rpm=None) -> Recording:
-    """Load one channel of a recording. fs (Hz) and rpm override or supply what the file lacks."""
+def load_signal(path, channel=None, fs=None, rpm=None, recover=False) -> Recording:
+    """Load one channel of a recording. fs (Hz) and rpm override or supply what the file lacks.
+
+    ``recover``: read a damaged or truncated .mcap bag from its valid chunks (bags.reader).
+    """
     path = Path(path)
     if not path.exists():
         raise UserError(f'{path}: no such file')
@@ -46,7 +49,10 @@ def load_signal(path, channel=None, fs=None, rpm=None) -> Recording:
     if ext not in readers:
         raise UserError(f'{path}: unknown file type {ext or "(none)"!r}; expected one of '
                         + ', '.join(readers))
-    rec = readers[ext](path, channel, fs, None if rpm is None else float(rpm) / 60.0)
+    if recover and ext != '.mcap':
+        raise UserError(f'{path}: --recover applies to .mcap bags only')
+    rec = readers[ext](path, channel, fs, None if rpm is None else float(rpm) / 60.0, **(
+        {'recover': True} if recover else {}))
     sig = np.asarray(rec.signal, dtype=np.float64).ravel()
     if sig.size < 16:
         raise UserError(f'{path}: channel {rec.source.get("channel")!r} holds only {sig.size} samples')
@@ -231,13 +237,13 @@ def _read_npz(path, channel, fs, shaft_hz):
     return Recording(data[name], float(rate), shaft, source, speed_rad_s=speed)
 
 
-def _read_mcap(path, channel, fs, shaft_hz):
+def _read_mcap(path, channel, fs, shaft_hz, recover=False):
     try:
         from bearing_twin.bags.reader import read_vibration
     except ImportError:
         raise UserError(f'{path}: reading .mcap bags needs bearing_twin.bags.reader, which is not '
                         'installed in this checkout') from None
-    rec = read_vibration(path)
+    rec = read_vibration(path, recover=recover)
     src = dict(getattr(rec, 'source', {}) or {})
     rate = float(fs or rec.fs_hz)
     return Recording(np.asarray(rec.signal, dtype=float), rate, shaft_hz or rec.shaft_hz, src,

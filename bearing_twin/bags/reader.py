@@ -1,23 +1,22 @@
 """Reading MCAP bags: topics, QoS and raw messages; recovery of a file whose writer was killed.
 
-A finished bag is read through its summary (indexed, in log-time order). A bag without a footer (the
-writer was SIGKILLed or the disk filled) is refused with one line saying how much is recoverable,
-unless ``recover=True``: then every complete chunk is read in file order and ``Bag.recovery`` says
-what was lost (bytes after the last complete record; the time span the kept messages cover).
+Every bag is first checked whole by bearing_twin.bags.integrity (chunk CRCs, decompression, lengths,
+summary). A finished bag that passes is read through its summary (indexed, in log-time order); one
+that fails is refused with one line (file, byte offset, what failed). A bag without a footer (the
+writer was SIGKILLed or the disk filled) is refused with one line saying how much is recoverable.
+With ``recover=True`` both are read from their valid chunks only, in file order, and ``Bag.recovery``
+says what was lost (the chunks dropped, their messages and time ranges; bytes after the last
+complete record).
 """
 from dataclasses import dataclass, field
-import io
 import struct
 from pathlib import Path
 
-from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
-from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, Message, Schema
-from mcap.stream_reader import breakup_chunk
 
 from bearing_twin.bags import qos as qos_yaml
+from bearing_twin.bags.integrity import scan
 from bearing_twin.errors import UserError
 
 MAGIC = b'\x89MCAP0\r\n'
@@ -46,15 +45,24 @@ class Recovery:
     kept_bytes: int
     complete_chunks: int
     messages: int
+    dropped: list = field(default_factory=list)   # (byte offset, what failed, start s, end s) per chunk
+    dropped_messages: int | None = None           # None where the summary cannot tell
+    truncated: bool = True                        # no footer: the writer did not finish
 
     @property
     def lost_bytes(self) -> int:
         return self.file_bytes - self.kept_bytes
 
     def describe(self, span_s: float) -> str:
-        return (f'{self.messages} messages ({span_s:.2f} s) in {self.complete_chunks} complete chunks; '
-                f'the last {self.lost_bytes} of {self.file_bytes} bytes (the chunk being written when '
-                'the recording stopped) are lost')
+        text = f'{self.messages} messages ({span_s:.2f} s) in {self.complete_chunks} complete chunks'
+        if self.dropped:
+            n = 'an unknown number of' if self.dropped_messages is None else str(self.dropped_messages)
+            ranges = ', '.join(f'byte {o} ({what}; {t0:.3f}-{t1:.3f} s)' for o, what, t0, t1 in self.dropped)
+            text += f'; dropped {n} messages in {len(self.dropped)} failing chunks: {ranges}'
+        if self.truncated or self.lost_bytes:
+            text += (f'; the last {self.lost_bytes} of {self.file_bytes} bytes (the chunk being written when '
+                     'the recording stopped, or what follows damage) are lost')
+        return text
 
 
 @dataclass
@@ -80,7 +88,7 @@ class Bag:
                     yield m
             return
         with open(self.path, 'rb') as f:
-            reader = make_reader(f)
+            reader = make_reader(f, validate_crcs=True)
             try:
                 for _schema, channel, msg in reader.iter_messages(
                         topics=None if wanted is None else sorted(wanted), start_time=start_ns,
@@ -140,6 +148,12 @@ def open_bag(path, recover=False) -> Bag:
             raise UserError(f'{path}: truncated MCAP bag (its writer did not finish: no footer); '
                             f'recoverable: {bag.recovery.describe(span)}')
         return bag
+    checked = scan(path)
+    if checked.problems:
+        if not recover:
+            raise UserError(f'{path}: corrupt MCAP bag, {checked.first_problem()}; '
+                            '--recover reads the valid chunks only')
+        return _recover(path, size)
     try:
         with open(path, 'rb') as f:
             reader = make_reader(f)
@@ -159,57 +173,34 @@ def open_bag(path, recover=False) -> Bag:
 
 
 def _recover(path: Path, size: int) -> Bag:
-    """Read every complete top-level record in file order; stop at the first incomplete one."""
-    with open(path, 'rb') as f:
-        data = f.read()
-    pos, kept, chunks = len(MAGIC), len(MAGIC), 0
-    schemas, channels, messages = {}, {}, []
-
-    def take(records):
-        for r in records:
-            if isinstance(r, Schema):
-                schemas[r.id] = r
-            elif isinstance(r, Channel):
-                channels[r.id] = r
-            elif isinstance(r, Message):
-                messages.append(r)
-
-    while pos + 9 <= len(data):
-        opcode = data[pos]
-        (length,) = struct.unpack_from('<Q', data, pos + 1)
-        end = pos + 9 + length
-        if end > len(data):
-            break
-        body = ReadDataStream(io.BytesIO(data[pos + 9:end]))
-        try:
-            if opcode == Opcode.CHUNK:
-                take(breakup_chunk(Chunk.read(body), validate_crc=True))
-                chunks += 1
-            elif opcode == Opcode.SCHEMA:
-                take([Schema.read(body)])
-            elif opcode == Opcode.CHANNEL:
-                take([Channel.read(body)])
-            elif opcode == Opcode.MESSAGE:
-                take([Message.read(body, length)])
-            elif opcode in (Opcode.DATA_END, Opcode.FOOTER):
-                break
-        except Exception:  # a record cut or damaged: everything from here on counts as lost
-            break
-        pos = kept = end
-    topics = {}
-    kept_msgs = []
-    for m in messages:
-        ch = channels.get(m.channel_id)
-        if ch is None:
-            continue
+    """The messages of every valid chunk in file order, and what was dropped."""
+    sc = scan(path, keep=True)
+    topics, kept_msgs = {}, []
+    for m, _chunk in sc.messages:
+        ch = sc.channels[m.channel_id]
         if ch.topic not in topics:
-            topics[ch.topic] = _topic_info(ch, schemas.get(ch.schema_id))
+            topics[ch.topic] = _topic_info(ch, sc.schemas.get(ch.schema_id))
         topics[ch.topic].message_count += 1
         kept_msgs.append(RawMessage(ch.topic, m.data, m.log_time, m.publish_time))
     kept_msgs.sort(key=lambda m: m.log_time_ns)
     start = kept_msgs[0].log_time_ns if kept_msgs else 0
     end_ns = kept_msgs[-1].log_time_ns if kept_msgs else 0
-    rec = Recovery(size, kept, chunks, len(kept_msgs))
+    stats = sc.statistics if sc.summary_valid else None
+    t0 = stats.message_start_time if stats is not None else start
+    dropped = []
+    for c in sc.chunks:
+        if c.problem is None:
+            continue
+        if stats is not None and stats.message_start_time <= c.start_ns <= c.end_ns <= stats.message_end_time:
+            lo, hi = c.start_ns, c.end_ns
+        else:   # the chunk's own header is not trusted: the kept messages either side bound the loss
+            before = [m.log_time for m, o in sc.messages if o < c.offset]
+            after = [m.log_time for m, o in sc.messages if o > c.offset]
+            lo, hi = (max(before) if before else t0), (min(after) if after else end_ns)
+        dropped.append((c.offset, c.problem.split(' (')[0], (lo - t0) / 1e9, (hi - t0) / 1e9))
+    lost = stats.message_count - len(kept_msgs) if stats is not None else None
+    kept_bytes = size if sc.finished else sc.kept_bytes
+    rec = Recovery(size, kept_bytes, sc.valid_chunks, len(kept_msgs), dropped, lost, not sc.finished)
     return Bag(path, topics, start, end_ns, len(kept_msgs), rec, kept_msgs)
 
 
@@ -226,7 +217,11 @@ def deserialize(bag: Bag, raw: RawMessage):
     """The rclpy message of one raw message (needs rclpy and the message package)."""
     from rclpy.serialization import deserialize_message
     from bearing_twin.ros.topics import msg_class
-    return deserialize_message(raw.data, msg_class(bag.topics[raw.topic].type))
+    try:
+        return deserialize_message(raw.data, msg_class(bag.topics[raw.topic].type))
+    except Exception as exc:  # rclpy raises RuntimeError/TypeError/ValueError for malformed CDR
+        raise UserError(f'{bag.path}: a {raw.topic} message at {raw.log_time_ns} ns does not decode as '
+                        f'{bag.topics[raw.topic].type} ({type(exc).__name__})') from None
 
 
 def read_vibration(path, channel=None, recover=False):

@@ -3,11 +3,13 @@
 A twin bag carries accel_x/accel_y/disp_x/disp_y on bearing/vibration; an imported recording carries one
 acceleration field. Samples are placed by header.stamp + t_offset, so the sampling rate comes from the
 data, and a dropped message shows up as a gap (reported in ``source['gaps']``) instead of silently
-shortening the record.
+shortening the record. The sample times are kept as time-base breaks (analysis.plausibility), so
+the analysis uses a stretch without one.
 """
 import numpy as np
 
 from bearing_twin.analysis.loaders import Recording
+from bearing_twin.analysis.plausibility import time_base_breaks
 from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag
 from bearing_twin.errors import UserError
 from bearing_twin.ros.messages import pointcloud_arrays, stamp_to_ns
@@ -40,8 +42,14 @@ def read_vibration(path, channel=None, recover=False) -> Recording:
             name = vibration_axis(path, cols, channel)
         if name not in cols:
             raise UserError(f'{path}: a {vib_topic} message lacks field {name!r}')
+        if 't_offset' not in cols:
+            raise UserError(f'{path}: {vib_topic} messages have no t_offset field')
         if fs is None and cols['t_offset'].size >= 2:
             fs = _rate(cols['t_offset'])
+            if not (np.isfinite(fs) and fs > 0):
+                raise UserError(f'{path}: the t_offset of the first {vib_topic} message gives no sampling rate')
+        if cols[name].size == 0:
+            continue
         stamps.append(stamp)
         blocks.append((cols['t_offset'], cols[name]))
     if not blocks or fs is None:
@@ -56,7 +64,8 @@ def read_vibration(path, channel=None, recover=False) -> Recording:
         speed = np.interp(t, st[order], np.asarray(speed_v)[order])
         shaft_hz = float(np.mean(speed_v)) / (2 * np.pi)
     source = {'file': str(path), 'channel': name, 'topic': vib_topic, 'fs_hz': fs,
-              'duration_s': signal.size / fs, 'gaps': gaps, 'speed_topic': speed_topic}
+              'duration_s': signal.size / fs, 'gaps': gaps, 'speed_topic': speed_topic,
+              'time_base_breaks': time_base_breaks(t, fs)}
     meta = bag_metadata(path, 'bearing_twin_twin') if bag.recovery is None else {}
     if meta.get('bearing_n_elements'):
         # a twin bag names the bearing it simulated (BearingGeometry field names, SI units)
@@ -87,7 +96,10 @@ def vibration_axis(path, cols, channel):
 
 def _rate(t_offset):
     """Sampling rate from the offsets; a whole number of Hz within 1 ppm is taken as exact."""
-    fs = (t_offset.size - 1) / float(t_offset[-1] - t_offset[0])
+    with np.errstate(all='ignore'):
+        fs = (t_offset.size - 1) / float(t_offset[-1] - t_offset[0])
+    if not np.isfinite(fs):
+        return fs
     whole = round(fs)
     return float(whole) if abs(fs - whole) < 1e-6 * fs else fs
 

@@ -19,16 +19,19 @@ def add_arguments(p):
                    '(.csv), index (.wav), array name (.npz)')
     p.add_argument('--machine-group', default=None,
                    help='ISO 20816-3 group of msg_config/params/iso20816.yaml (default group2_rigid)')
+    p.add_argument('--recover', action='store_true', help='.mcap: analyse the valid chunks of a damaged or '
+                   'truncated bag (what was dropped is reported)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
 
 
 def run(args):
     from dataclasses import replace
-    from bearing_twin.analysis.detector import DetectorSettings, diagnose
+    from bearing_twin.analysis.detector import DetectorSettings
     from bearing_twin.analysis.loaders import load_signal
+    from bearing_twin.analysis.screening import diagnose_screened, unclear_result
     from bearing_twin.model.bearing_geometry import BearingGeometry, bearing_by_designation, parse_geometry
 
-    rec = load_signal(args.input, channel=args.channel, fs=args.fs, rpm=args.rpm)
+    rec = load_signal(args.input, channel=args.channel, fs=args.fs, rpm=args.rpm, recover=args.recover)
     if args.geometry:
         geometry = parse_geometry(args.geometry)
     elif args.bearing:
@@ -45,18 +48,32 @@ def run(args):
     if args.machine_group:
         settings = replace(settings, machine_group=args.machine_group)
     try:
-        d = diagnose(rec.signal, rec.fs_hz, rec.shaft_hz, geometry, settings, speed_signal=rec.speed_rad_s)
+        d, plaus = diagnose_screened(rec.signal, rec.fs_hz, rec.shaft_hz, geometry, settings,
+                                     speed_signal=rec.speed_rad_s,
+                                     breaks=rec.source.get('time_base_breaks', ()))
     except ValueError as exc:
         raise UserError(f'{args.input}: {exc}') from None
-    out = d.to_dict()
+    out = d.to_dict() if d is not None else unclear_result(plaus, rec.shaft_hz)
+    if not plaus.ok:
+        out['plausibility'] = plaus.to_dict()
     out['source'] = {k: rec.source[k] for k in ('file', 'channel', 'fs_hz', 'duration_s')}
+    if 'recovery' in rec.source:
+        out['source']['recovery'] = rec.source['recovery']
     out['bearing'] = geometry.name
     if args.json:
         print(json.dumps(out))
         return 0
-    ff = out['fault_frequencies_hz']
+    shaft = f'shaft {d.shaft_hz * 60:.0f} rpm, ' if d is not None else ''
     print(f'{rec.source["file"]}: channel {rec.source["channel"]}, {rec.fs_hz:g} Hz, '
-          f'{rec.source["duration_s"]:.2f} s, shaft {d.shaft_hz * 60:.0f} rpm, bearing {geometry.name}')
+          f'{rec.source["duration_s"]:.2f} s, {shaft}bearing {geometry.name}')
+    if 'recovery' in rec.source:
+        print(f'recovered: {rec.source["recovery"]}')
+    if not plaus.ok:
+        print(f'implausible samples: {plaus.describe()}')
+    if d is None:
+        print('verdict: unclear (confidence 0.00): the clean part is too short to diagnose')
+        return 0
+    ff = out['fault_frequencies_hz']
     sp = out['shaft_speed']
     if sp and sp['refined']:
         print(f'shaft speed read from the spectrum: {sp["used_hz"] * 60:.1f} rpm '

@@ -11,6 +11,8 @@ from geometry_msgs.msg import TwistStamped, WrenchStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import PointCloud2, PointField
 
+from bearing_twin.ros.cloud_checks import check_layout
+
 VIBRATION_FIELDS = (('t_offset', np.float64), ('accel_x', np.float32), ('accel_y', np.float32),
                     ('disp_x', np.float32), ('disp_y', np.float32))
 SIGNALS_FIELDS = (('t_offset', np.float64), ('speed', np.float32), ('torque_em', np.float32),
@@ -62,8 +64,9 @@ def pointcloud_arrays(msg):
     """(stamp_ns, {field: 1-D array}) of a PointCloud2, from rclpy or decoded by mcap_ros2.
 
     The records are decoded with one numpy call on the message's bytes; the arrays are copies, so
-    they stay valid after the message is gone.
+    they stay valid after the message is gone. A malformed layout raises UserError (cloud_checks).
     """
+    check_layout(msg)
     order = '>' if msg.is_bigendian else '<'
     fields = sorted(msg.fields, key=lambda f: f.offset)
     dtype = np.dtype({'names': [f.name for f in fields],
