@@ -15,6 +15,7 @@ import numpy as np
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.indicators import FAULT_TYPES
+from bearing_twin.analysis.plausibility import assess
 from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag, read_vibration
 from bearing_twin.errors import UserError
 from bearing_twin.ros.topics import TOPICS
@@ -129,7 +130,15 @@ def compare(recorded_path, cfg, out_dir=None, settings=DetectorSettings(), max_d
     rec = read_vibration(recorded_path)
     if not rec.shaft_hz:
         raise UserError(f'{recorded_path}: no {TOPICS["speed"].name} in the bag: compare needs the recorded speed')
+    screened = assess(rec.signal, rec.fs_hz, breaks=rec.source.get('time_base_breaks', ()),
+                      speed=rec.speed_rad_s)
+    if not screened.ok:
+        # the twin is driven by the whole recording: a partly implausible one is not compared
+        raise UserError(f'{recorded_path}: implausible recorded samples, not compared: '
+                        f'{screened.describe()}')
     profile, load, meta = recorded_drive(recorded_path)
+    if load is not None and not math.isfinite(load):
+        raise UserError(f'{recorded_path}: the recorded torques are not finite')
     duration = min(rec.signal.size / rec.fs_hz, max_duration_s)
     seed = int(meta['seed']) if meta and meta.get('seed', '').lstrip('-').isdigit() else None
     twin, sig, speed, how = run_twin(cfg, duration, profile, load, meta, seed=seed)

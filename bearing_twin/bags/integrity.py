@@ -247,9 +247,10 @@ def _scan(view, mm, size, keep) -> Scan:
                 sc.statistics = Statistics.read(_stream(body))
             elif opcode == Opcode.DATA_END:
                 data_end = DataEnd.read(_stream(body))
-                if data_end.data_section_crc and zlib.crc32(view[:pos]) != data_end.data_section_crc:
-                    raise Corrupt('data section CRC mismatch')
                 summary_start = end
+                if data_end.data_section_crc and zlib.crc32(view[:pos]) != data_end.data_section_crc:
+                    raise Corrupt('data section CRC mismatch (a record between the chunks: header, metadata or '
+                                  'an index, is damaged)')
             elif opcode == Opcode.FOOTER:
                 footer = Footer.read(_stream(body))
                 if length != 20 or end + len(MAGIC) != size or bytes(view[end:]) != MAGIC:
@@ -264,7 +265,7 @@ def _scan(view, mm, size, keep) -> Scan:
             sc.problems.append((pos, f'record (opcode {opcode:#04x}) unreadable ({type(exc).__name__})'))
             if not keep:
                 break
-        if len(sc.problems) > n_problems and opcode != Opcode.CHUNK:
+        if len(sc.problems) > n_problems and opcode not in (Opcode.CHUNK, Opcode.DATA_END):
             # the record's own length may be what is damaged: go on at the next chunk that holds
             nxt = _resync(mm, pos, size)
             if nxt is None:

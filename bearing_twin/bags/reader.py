@@ -48,6 +48,7 @@ class Recovery:
     dropped: list = field(default_factory=list)   # (byte offset, what failed, start s, end s) per chunk
     dropped_messages: int | None = None           # None where the summary cannot tell
     truncated: bool = True                        # no footer: the writer did not finish
+    other: list = field(default_factory=list)     # (byte offset, what) damage outside the dropped chunks
 
     @property
     def lost_bytes(self) -> int:
@@ -59,6 +60,8 @@ class Recovery:
             n = 'an unknown number of' if self.dropped_messages is None else str(self.dropped_messages)
             ranges = ', '.join(f'byte {o} ({what}; {t0:.3f}-{t1:.3f} s)' for o, what, t0, t1 in self.dropped)
             text += f'; dropped {n} messages in {len(self.dropped)} failing chunks: {ranges}'
+        if self.other:
+            text += '; also damaged: ' + ', '.join(f'byte {o} ({what})' for o, what in self.other[:3])
         if self.truncated or self.lost_bytes:
             text += (f'; the last {self.lost_bytes} of {self.file_bytes} bytes (the chunk being written when '
                      'the recording stopped, or what follows damage) are lost')
@@ -152,7 +155,7 @@ def open_bag(path, recover=False) -> Bag:
     if checked.problems:
         if not recover:
             raise UserError(f'{path}: corrupt MCAP bag, {checked.first_problem()}; '
-                            '--recover reads the valid chunks only')
+                            'with --recover, analyze, view and the player read its valid chunks only')
         return _recover(path, size)
     try:
         with open(path, 'rb') as f:
@@ -200,7 +203,9 @@ def _recover(path: Path, size: int) -> Bag:
         dropped.append((c.offset, c.problem.split(' (')[0], (lo - t0) / 1e9, (hi - t0) / 1e9))
     lost = stats.message_count - len(kept_msgs) if stats is not None else None
     kept_bytes = size if sc.finished else sc.kept_bytes
-    rec = Recovery(size, kept_bytes, sc.valid_chunks, len(kept_msgs), dropped, lost, not sc.finished)
+    failed = {c.offset for c in sc.chunks if c.problem is not None}
+    other = [(o, what) for o, what in sc.problems if o not in failed]
+    rec = Recovery(size, kept_bytes, sc.valid_chunks, len(kept_msgs), dropped, lost, not sc.finished, other)
     return Bag(path, topics, start, end_ns, len(kept_msgs), rec, kept_msgs)
 
 

@@ -97,7 +97,7 @@ def vibration_axis(path, cols, channel):
 def _rate(t_offset):
     """Sampling rate from the offsets; a whole number of Hz within 1 ppm is taken as exact."""
     with np.errstate(all='ignore'):
-        fs = (t_offset.size - 1) / float(t_offset[-1] - t_offset[0])
+        fs = (t_offset.size - 1) / np.float64(t_offset[-1] - t_offset[0])
     if not np.isfinite(fs):
         return fs
     whole = round(fs)

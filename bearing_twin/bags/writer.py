@@ -2,7 +2,9 @@
 
 Profile 'ros2'; one 'ros2msg' schema per type with the full definition text; 'cdr' channels carrying
 offered_qos_profiles (string enums, metadata version 9) and topic_type_hash; zstd chunks; a summary
-with a Statistics record. ``ros2 bag info/play``, Foxglove and ``rerun`` open the result.
+with a Statistics record. ``ros2 bag info/play``, Foxglove and ``rerun`` open the result. Every chunk,
+the summary and the data section carry their CRC-32, so every byte of the file is checked on reading
+(bearing_twin.bags.integrity).
 
 Each finished chunk goes to the file in one unbuffered write, so a writer killed at any moment leaves
 every earlier chunk complete on disk (bearing_twin.bags.reader recovers them). ``flush_interval_s``
@@ -66,7 +68,8 @@ class BagWriter:
             self._file = _DirectFile(self.path)
         except OSError as exc:
             raise UserError(f'{self.path}: cannot write ({exc.strerror})') from None
-        self._writer = Writer(self._file, chunk_size=int(chunk_bytes), compression=CompressionType.ZSTD)
+        self._writer = Writer(self._file, chunk_size=int(chunk_bytes), compression=CompressionType.ZSTD,
+                              enable_crcs=True, enable_data_crcs=True)
         self._writer.start(profile=PROFILE, library=LIBRARY)
         self._schemas = {}
         self._channels = {}

@@ -21,6 +21,8 @@ def add_arguments(p):
                    'only acceleration field)')
     p.add_argument('--rpm', type=float, default=None, help='shaft speed (rpm) for the analysis where the bag '
                    'has no motor/speed')
+    p.add_argument('--recover', action='store_true', help='read the valid chunks of a damaged or truncated bag '
+                   '(what was dropped is noted)')
     p.add_argument('--json', action='store_true', help='print the summary as one JSON object')
 
 
@@ -36,7 +38,8 @@ def run(args):
         raise UserError('--spawn needs a desktop (no DISPLAY or WAYLAND_DISPLAY here); '
                         'leave it out to write an .rrd file')
     summary = record_bag(bag, rrd, spawn=args.spawn and rrd is None, bearing=args.bearing,
-                         namespace=args.namespace, channel=args.channel, rpm=args.rpm)
+                         namespace=args.namespace, channel=args.channel, rpm=args.rpm,
+                         recover=args.recover)
     if args.spawn and rrd is not None:
         # the file is complete: a detached viewer opens it, this command does not wait for it
         subprocess.Popen([str(Path(sys.executable).parent / 'rerun'), str(rrd)], start_new_session=True,

@@ -18,6 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import PointCloud2
 
+from bearing_twin.analysis.plausibility import check_block, check_speed
 from bearing_twin.errors import UserError
 from bearing_twin.ros import node_params
 from bearing_twin.ros.launch import run_node
@@ -83,10 +84,24 @@ class AnalysisNode(Node):
     # ------------------------------------------------------------ input
 
     def _on_speed(self, msg):
+        bad = check_speed(msg.twist.angular.z)
+        if bad is not None:
+            self._implausible(*bad)
+            return
         self._speeds.append((stamp_to_ns(msg.header.stamp), float(msg.twist.angular.z)))
 
+    def _implausible(self, check, what):
+        """A message failing a plausibility check: WARN naming it; no verdict from that message."""
+        self._publish(DiagnosticStatus.WARN, f'implausible input ({check}: {what}); no verdict from it',
+                      {'plausibility_check': check, 'plausibility': what})
+
     def _on_vibration(self, msg):
-        stamp, cols = pointcloud_arrays(msg)
+        try:
+            stamp, cols = pointcloud_arrays(msg)
+        except UserError as exc:
+            self._implausible('layout', str(exc))
+            self._restart('a malformed vibration message')
+            return
         x = cols.get(self._s.vibration_field)
         if x is None:
             if not self._warned_field:
@@ -96,6 +111,15 @@ class AnalysisNode(Node):
             return
         fs = self._s.sample_rate_hz or self._rate_from(cols.get('t_offset'))
         if not fs:
+            return
+        bad = check_block(x, cols.get('t_offset'), fs) if np.isfinite(fs) and fs > 0 else (
+            'time_base', f't_offset gives a sample rate of {fs!r} Hz')
+        if bad is not None:
+            # the samples are not used; the next block cannot continue the window across them
+            self._next_ns = stamp          # the WARN carries this message's stamp
+            self._implausible(*bad)
+            self._restart(f'implausible vibration samples ({bad[0]})')
+            self._next_ns = None
             return
         if self._fs is not None and abs(fs - self._fs) > 1e-6 * self._fs:
             self._restart(f'sample rate changed from {self._fs:g} to {fs:g} Hz')
@@ -126,7 +150,8 @@ class AnalysisNode(Node):
                 self.get_logger().error('vibration has no t_offset field: set sample_rate_hz')
                 self._warned_field = True
             return None
-        return (len(t_offset) - 1) / float(t_offset[-1] - t_offset[0])
+        with np.errstate(all='ignore'):
+            return (len(t_offset) - 1) / np.float64(t_offset[-1] - t_offset[0])
 
     def _restart(self, why):
         self.get_logger().warning(f'{why}: window restarted')

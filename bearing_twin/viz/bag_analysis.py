@@ -3,7 +3,8 @@
 Same rules as bearing_twin.ros.analysis_node, so `bearing-twin view` of a bag shows the verdicts a live
 analysis node would have published: every ``hop_s`` of data time the newest window is diagnosed; the
 window is the shortest that resolves the bearing's lines at the window's mean speed (within
-min/max_window_s); a gap in the stamps restarts the window. The numerics are
+min/max_window_s); a gap in the stamps restarts the window; a block failing a plausibility check
+(analysis.plausibility.check_block) gives a WARN naming the check, no verdict, and restarts the window. The numerics are
 bearing_twin.analysis.detector's; this module only slices the stream and formats the result as the
 node's DiagnosticStatus would read.
 """
@@ -13,6 +14,7 @@ import math
 import numpy as np
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose, minimum_duration_s
+from bearing_twin.analysis.plausibility import check_block, check_speed
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from bearing_twin.viz.verdicts import ERROR, OK, STALE, WARN, Status
 
@@ -33,15 +35,28 @@ def _fmt(v):
 
 def analyse_blocks(blocks, speeds, geom, bearing_name, status_name='/bearing', hop_s=0.5,
                    min_window_s=0.5, max_window_s=4.0, settings=DetectorSettings()):
-    """[Result] for ``blocks`` [(first-sample stamp ns, fs Hz, samples)] and ``speeds`` [(stamp ns, rad/s)].
+    """[Result] for ``blocks`` [(first-sample stamp ns, fs Hz, samples[, t_offset])] and ``speeds``
+    [(stamp ns, rad/s)].
 
     Blocks must be in stamp order, as the bag delivers them.
     """
+    out = []
+    for stamp, w in speeds:
+        bad = check_speed(w)
+        if bad is not None:
+            out.append(_implausible(stamp, status_name, bad))
+    speeds = [(s, w) for s, w in speeds if check_speed(w) is None]
     speed_t = np.array([s for s, _ in speeds], dtype=np.int64)
     speed_v = np.array([w for _, w in speeds], dtype=np.float64)
-    out, window, fs, next_ns, next_analysis = [], [], None, None, None
+    window, fs, next_ns, next_analysis = [], None, None, None
     hop_ns = round(hop_s * 1e9)
-    for stamp, rate, x in blocks:
+    for stamp, rate, x, *t_off in blocks:
+        bad = check_block(x, t_off[0] if t_off else None, rate) if np.isfinite(rate) and rate > 0 else (
+            'time_base', f't_offset gives a sample rate of {rate!r} Hz')
+        if bad is not None:
+            out.append(_implausible(stamp, status_name, bad))
+            window, fs, next_analysis = [], None, None
+            continue
         if fs is not None and (abs(rate - fs) > 1e-6 * fs or abs(stamp - next_ns) > 0.5e9 / fs):
             window, next_analysis = [], None      # a gap or a new rate: the window restarts
         fs = rate
@@ -55,7 +70,14 @@ def analyse_blocks(blocks, speeds, geom, bearing_name, status_name='/bearing', h
             out.append(_analyse(window, fs, next_ns, speed_t, speed_v, geom, bearing_name, status_name,
                                 min_window_s, max_window_s, settings))
             next_analysis += hop_ns * max(1, math.ceil((next_ns - next_analysis + 1) / hop_ns))
+    out.sort(key=lambda r: r.stamp_ns)
     return out
+
+
+def _implausible(stamp_ns, status_name, bad):
+    check, what = bad
+    return Result(stamp_ns, Status(WARN, status_name, f'implausible input ({check}: {what}); no verdict from it',
+                                   {'plausibility_check': check, 'plausibility': what}))
 
 
 def _analyse(window, fs, end_ns, speed_t, speed_v, geom, bearing_name, status_name, min_w, max_w, settings):

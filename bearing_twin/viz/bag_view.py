@@ -11,6 +11,8 @@ import time
 import uuid
 from pathlib import Path
 
+import numpy as np
+
 from bearing_twin.bags.reader import deserialize, open_bag
 from bearing_twin.bags.vibration import vibration_axis
 from bearing_twin.errors import UserError
@@ -73,12 +75,13 @@ def _recording_id(path: Path) -> str:
 
 
 def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=None, channel=None,
-               rpm=None, n_harmonics=3) -> dict:
+               rpm=None, n_harmonics=3, recover=False) -> dict:
     """Write the rerun recording of ``bag_path`` to ``rrd_path`` (or a spawned viewer); a summary dict.
 
     ``bearing``: designation for the fault-frequency markers and the analysis; default: the one the
     bag's verdicts name, else 6203_paper for a twin bag and 6205 for an imported recording.
     ``rpm``: shaft speed for the analysis of a bag without motor/speed (ignored where the bag has it).
+    ``recover``: read a damaged or truncated bag from its valid chunks (bags.reader); noted in the summary.
     """
     if rpm is not None and not (isinstance(rpm, (int, float)) and 0 < rpm < 1e6):
         raise UserError(f'--rpm {rpm}: must be a positive shaft speed in rpm')
@@ -86,7 +89,7 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
     bag_path = Path(bag_path)
     if rrd_path is not None:
         check_rrd_path(rrd_path)
-    bag = open_bag(bag_path)
+    bag = open_bag(bag_path, recover=recover)
     vib = _topic(bag, 'vibration', namespace, required=True)
     if bag.topics[vib].type != TOPICS['vibration'].type:
         raise UserError(f'{bag_path}: topic {vib} has type {bag.topics[vib].type}, expected '
@@ -96,7 +99,7 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
         name = _topic(bag, key, namespace)
         if name is not None:
             topics[key] = name
-    meta = _metadata(bag_path)
+    meta = _metadata(bag_path) if bag.recovery is None else {}
     if bearing is not None:
         geometry(bearing)           # an unknown designation fails before anything is written
     ns = namespace if namespace is not None else vib[:-len('/' + TOPICS['vibration'].name)]
@@ -119,7 +122,9 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
             field = field or vibration_axis(bag_path, cols, channel)
             t_off = cols['t_offset']
             if field in cols and t_off.size >= 2:
-                blocks.append((stamp, (t_off.size - 1) / float(t_off[-1] - t_off[0]), cols[field]))
+                with np.errstate(all='ignore'):
+                    rate = (t_off.size - 1) / np.float64(t_off[-1] - t_off[0])
+                blocks.append((stamp, rate, cols[field], t_off))
         elif key == 'signals':
             stamp, cols = pointcloud_arrays(msg)
             log.signals(stamp, cols)
@@ -148,7 +153,7 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
             IMPORTED_BEARING if 'bearing_twin_import' in meta else DEFAULT_BEARING)
     geom = geometry(bearing)
     analysed = not log.verdicts
-    notes = []
+    notes = [f'recovered: {bag.recovery.describe(bag.duration_s)}'] if bag.recovery is not None else []
     if analysed and blocks and not speeds:
         if rpm is not None:
             speeds = [(blocks[0][0], rpm * 2 * math.pi / 60)]
