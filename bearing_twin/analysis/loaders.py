@@ -84,7 +84,8 @@ def _read_mat(path, channel, fs, shaft_hz):
             raise UserError(f'{path}: {what} channel matching {want!r} (series in file: {known}); '
                             'choose one with --channel')
         name = hits[0]
-    sig = np.asarray(series[name], dtype=float).ravel() * G_M_S2
+    with np.errstate(over='ignore'):   # a damaged value overflows to inf: refused as non-finite below
+        sig = np.asarray(series[name], dtype=float).ravel() * G_M_S2
     rpm_keys = [k for k in arrays if k.upper().endswith('RPM') and arrays[k].size >= 1]
     shaft = float(np.ravel(arrays[rpm_keys[0]])[0]) / 60.0 if rpm_keys else None
     if shaft is not None and not shaft > 0:

@@ -25,11 +25,14 @@ import zlib
 import lz4.frame
 import zstandard
 from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import (Channel, ChunkIndex, DataEnd, Footer, Header, Message, Metadata,
                           MetadataIndex, Schema, Statistics)
 
 MAGIC = b'\x89MCAP0\r\n'
+# what a damaged record body makes the mcap record parsers raise
+UNREADABLE = (McapError, struct.error, UnicodeDecodeError, EOFError, ValueError, KeyError, OverflowError)
 MAX_CHUNK_BYTES = 256 << 20     # largest uncompressed chunk accepted (rosbag2 writes 768 KiB, we 1 MiB)
 MESSAGE_HEADER_BYTES = 22       # channel id, sequence, log time, publish time
 MIN_MESSAGE_RECORD_BYTES = 9 + MESSAGE_HEADER_BYTES
@@ -74,6 +77,13 @@ class Scan:
         return f'at byte {off}: {what}{more}'
 
 
+def _crc(mm, start, stop, step=16 << 20) -> int:
+    crc = 0
+    for i in range(start, stop, step):
+        crc = zlib.crc32(mm[i:min(stop, i + step)], crc)
+    return crc
+
+
 def _stream(body) -> ReadDataStream:
     return ReadDataStream(io.BytesIO(body))
 
@@ -110,7 +120,7 @@ def _chunk(body, info=None):
             raise Corrupt(f'chunk compression name of {clen} bytes')
         compression = str(s.read(clen), 'utf-8')
         dlen = s.read8()
-    except (struct.error, UnicodeDecodeError, EOFError):
+    except UNREADABLE:
         raise Corrupt('chunk header unreadable') from None
     if info is not None:
         info.start_ns, info.end_ns = start_ns, end_ns
@@ -143,7 +153,7 @@ def _chunk_records(data):
                 records.append(Channel.read(_stream(body)))
             elif opcode not in (Opcode.MESSAGE_INDEX,) and opcode < PRIVATE_OPCODES:
                 raise Corrupt(f'record opcode {opcode:#04x} inside a chunk')
-        except (struct.error, UnicodeDecodeError, EOFError, ValueError):
+        except UNREADABLE:
             raise Corrupt(f'record of opcode {opcode:#04x} inside the chunk unreadable') from None
         pos += 9 + length
     return records
@@ -172,11 +182,7 @@ def scan(path, keep=False) -> Scan:
         if size == 0:
             return Scan(size)
         with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
-            view = memoryview(mm)
-            try:
-                return _scan(view, mm, size, keep)
-            finally:
-                view.release()
+            return _scan(mm, mm, size, keep)   # slices of an mmap are bytes copies: no view outlives it
 
 
 def _scan(view, mm, size, keep) -> Scan:
@@ -248,7 +254,7 @@ def _scan(view, mm, size, keep) -> Scan:
             elif opcode == Opcode.DATA_END:
                 data_end = DataEnd.read(_stream(body))
                 summary_start = end
-                if data_end.data_section_crc and zlib.crc32(view[:pos]) != data_end.data_section_crc:
+                if data_end.data_section_crc and _crc(view, 0, pos) != data_end.data_section_crc:
                     raise Corrupt('data section CRC mismatch (a record between the chunks: header, metadata or '
                                   'an index, is damaged)')
             elif opcode == Opcode.FOOTER:
@@ -261,7 +267,7 @@ def _scan(view, mm, size, keep) -> Scan:
             sc.problems.append((pos, str(exc)))
             if not keep:
                 break
-        except (struct.error, UnicodeDecodeError, EOFError, ValueError, KeyError) as exc:
+        except UNREADABLE as exc:
             sc.problems.append((pos, f'record (opcode {opcode:#04x}) unreadable ({type(exc).__name__})'))
             if not keep:
                 break
@@ -290,7 +296,7 @@ def _check_summary(sc, view, size, footer, summary_start, chunk_indexes, meta_in
     if summary_start is None or footer.summary_start not in (0, summary_start):
         sc.problems.append((size - len(MAGIC) - 29, 'footer points to no summary after the data end'))
         return
-    if footer.summary_crc and zlib.crc32(view[summary_start:crc_end]) != footer.summary_crc:
+    if footer.summary_crc and _crc(view, summary_start, crc_end) != footer.summary_crc:
         sc.problems.append((summary_start, 'summary CRC mismatch'))
         return
     sc.summary_valid = True
