@@ -234,3 +234,28 @@ def test_serialized_pointcloud_and_twist_damage(capfd):
             counts['decoded'] += 1
     capfd.readouterr()   # rmw's own 'sequence size exceeds remaining buffer' lines
     assert counts['refused'] > 0 and counts['decoded'] > 0, counts
+
+
+def test_hostile_array_headers_are_refused(tmp_path):
+    """An .npy header claiming 2^40 elements and a .mat matrix claiming 2^31 x 2^31: one line each."""
+    import struct
+    import zipfile
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {'descr': '<f8', 'fortran_order': False, 'shape': (2 ** 40,)})
+    rate = io.BytesIO()
+    np.save(rate, np.array(C.FS))
+    p = tmp_path / 'huge.npz'
+    with zipfile.ZipFile(p, 'w') as z:      # CRCs valid: only the claimed shape is hostile
+        z.writestr('accel_y.npy', header.getvalue() + bytes(800))
+        z.writestr('sample_rate_hz.npy', rate.getvalue())
+    with pytest.raises(UserError, match='claims shape') as exc:
+        load_signal(p, rpm=C.RPM)
+    _one_line(exc.value)
+    b = bytearray(C.mat_bytes(C.signal()))
+    i = b.find(struct.pack('<ii', 12000, 1))
+    b[i:i + 8] = struct.pack('<ii', 2 ** 31 - 1, 2 ** 31 - 1)
+    p = tmp_path / 'huge.mat'
+    p.write_bytes(bytes(b))
+    with pytest.raises(UserError, match='cannot read as a MATLAB file') as exc:
+        load_signal(p, fs=C.FS)
+    _one_line(exc.value)

@@ -13,6 +13,7 @@ import zipfile
 import numpy as np
 import scipy.io
 
+from bearing_twin.analysis.npz_bounds import check_npz
 from bearing_twin.errors import UserError
 
 G_M_S2 = 9.80665  # standard gravity: CWRU accelerometers are in g
@@ -207,6 +208,7 @@ def _read_wav(path, channel, fs, shaft_hz):
 
 
 def _read_npz(path, channel, fs, shaft_hz):
+    check_npz(path)
     try:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
