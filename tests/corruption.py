@@ -133,3 +133,33 @@ def small_bag(path, seconds=1.0, per_message=100, chunk_bytes=6000):
             m.twist.angular.z = 157.0
             bag.write_message(absolute(spd.name), m, stamp)
     return path
+
+
+def rewrite_bag(src, dst, edit):
+    """A CRC-valid copy of bag ``src`` whose vibration blocks pass through ``edit(index, cols)``.
+
+    The damage a sensor or its cable does, which no checksum sees. Metadata records are copied.
+    """
+    from mcap.reader import make_reader
+    from bearing_twin.bags.reader import deserialize, open_bag
+    from bearing_twin.bags.writer import BagWriter
+    from bearing_twin.ros.messages import VIBRATION_FIELDS, pointcloud_arrays, pointcloud_message
+    bag = open_bag(src)
+    with open(src, 'rb') as f:
+        meta = [(m.name, dict(m.metadata)) for m in make_reader(f).iter_metadata()]
+    k = 0
+    with BagWriter(dst) as w:
+        for t, info in bag.topics.items():
+            w.add_topic(t, info.type, info.qos_profiles)
+        for name, data in meta:
+            w.add_metadata(name, data)
+        for raw in bag.messages():
+            if not raw.topic.endswith('bearing/vibration'):
+                w.write(raw.topic, raw.data, raw.log_time_ns, raw.publish_time_ns)
+                continue
+            stamp, cols = pointcloud_arrays(deserialize(bag, raw))
+            edit(k, cols)
+            k += 1
+            w.write_message(raw.topic, pointcloud_message(stamp, 'bearing_housing', VIBRATION_FIELDS, cols),
+                            raw.log_time_ns, raw.publish_time_ns)
+    return dst
