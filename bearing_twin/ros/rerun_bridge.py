@@ -118,8 +118,18 @@ class RerunBridge(Node):
 
     # ------------------------------------------------------------ inputs
 
+    def _arrays(self, msg, what):
+        """The cloud's columns, or None (logged once per topic) for a malformed layout."""
+        try:
+            return pointcloud_arrays(msg)
+        except UserError as exc:
+            self.get_logger().warning(f'{what}: {exc}; message skipped', once=True)
+            return None, None
+
     def _on_vibration(self, msg):
-        stamp, cols = pointcloud_arrays(msg)
+        stamp, cols = self._arrays(msg, 'vibration')
+        if cols is None:
+            return
         if 't_offset' not in cols or cols['t_offset'].size == 0:
             return
         self._log.vibration(stamp, cols)
@@ -132,7 +142,9 @@ class RerunBridge(Node):
             self._lags.popleft()
 
     def _on_signals(self, msg):
-        stamp, cols = pointcloud_arrays(msg)
+        stamp, cols = self._arrays(msg, 'signals')
+        if cols is None:
+            return
         if 't_offset' not in cols or cols['t_offset'].size == 0:
             return
         self._log.signals(stamp, cols)
@@ -150,7 +162,9 @@ class RerunBridge(Node):
         self._log.speed_mean(stamp_to_ns(msg.header.stamp), self._last_speed)
 
     def _on_spectrum(self, msg):
-        stamp, cols = pointcloud_arrays(msg)
+        stamp, cols = self._arrays(msg, 'envelope spectrum')
+        if cols is None:
+            return
         if 'frequency' not in cols or 'amplitude' not in cols:
             return
         shaft = self._shaft_by_end.get(stamp, self._last_shaft)
