@@ -38,3 +38,8 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build install log out
+
+# More seeded damaged files per reader than `make test` runs (300 each there).
+.PHONY: fuzz
+fuzz: $(STAMP)
+	BEARING_TWIN_FUZZ_CASES=3000 $(PY) -m pytest tests/test_fuzz_readers.py tests/test_corrupt_bag_experiment.py -q

@@ -64,6 +64,7 @@ class Scan:
     channels: dict = field(default_factory=dict)
     messages: list = field(default_factory=list)  # (Message, chunk offset) of valid chunks (keep=True)
     channel_counts: dict = field(default_factory=dict)  # channel id -> messages in valid chunks
+    metadata: dict = field(default_factory=dict)        # name -> string map of the metadata records
     statistics: Statistics | None = None
     summary_valid: bool = False
 
@@ -245,6 +246,7 @@ def _scan(view, mm, size, keep) -> Scan:
             elif opcode == Opcode.METADATA:
                 r = Metadata.read(_stream(body))
                 metadata.append((pos, r.name))
+                sc.metadata[r.name] = dict(r.metadata)
             elif opcode == Opcode.CHUNK_INDEX:
                 chunk_indexes.append(ChunkIndex.read(_stream(body)))
             elif opcode == Opcode.METADATA_INDEX:

@@ -77,6 +77,7 @@ class Bag:
     message_count: int
     recovery: Recovery | None = None
     _messages: list = field(default=None, repr=False)   # recovered messages (recover mode only)
+    recovered_metadata: dict = None   # recover mode: name -> string map of the readable metadata records
 
     @property
     def duration_s(self) -> float:
@@ -204,9 +205,11 @@ def _recover(path: Path, size: int) -> Bag:
     lost = stats.message_count - len(kept_msgs) if stats is not None else None
     kept_bytes = size if sc.finished else sc.kept_bytes
     failed = {c.offset for c in sc.chunks if c.problem is not None}
-    other = [(o, what) for o, what in sc.problems if o not in failed]
+    # a failing chunk fails the data-section CRC too: that one says nothing more
+    other = [(o, what) for o, what in sc.problems
+             if o not in failed and not (failed and what.startswith('data section CRC'))]
     rec = Recovery(size, kept_bytes, sc.valid_chunks, len(kept_msgs), dropped, lost, not sc.finished, other)
-    return Bag(path, topics, start, end_ns, len(kept_msgs), rec, kept_msgs)
+    return Bag(path, topics, start, end_ns, len(kept_msgs), rec, kept_msgs, sc.metadata)
 
 
 def bag_metadata(path, name) -> dict:

@@ -66,7 +66,8 @@ def read_vibration(path, channel=None, recover=False) -> Recording:
     source = {'file': str(path), 'channel': name, 'topic': vib_topic, 'fs_hz': fs,
               'duration_s': signal.size / fs, 'gaps': gaps, 'speed_topic': speed_topic,
               'time_base_breaks': time_base_breaks(t, fs)}
-    meta = bag_metadata(path, 'bearing_twin_twin') if bag.recovery is None else {}
+    meta = (bag_metadata(path, 'bearing_twin_twin') if bag.recovery is None else
+            bag.recovered_metadata.get('bearing_twin_twin', {}))
     if meta.get('bearing_n_elements'):
         # a twin bag names the bearing it simulated (BearingGeometry field names, SI units)
         source['bearing'] = {k[len('bearing_'):]: (v if k == 'bearing_name' else

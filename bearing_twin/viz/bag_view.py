@@ -99,7 +99,7 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
         name = _topic(bag, key, namespace)
         if name is not None:
             topics[key] = name
-    meta = _metadata(bag_path) if bag.recovery is None else {}
+    meta = _metadata(bag_path) if bag.recovery is None else bag.recovered_metadata
     if bearing is not None:
         geometry(bearing)           # an unknown designation fails before anything is written
     ns = namespace if namespace is not None else vib[:-len('/' + TOPICS['vibration'].name)]
