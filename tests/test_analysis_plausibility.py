@@ -126,3 +126,29 @@ def test_compare_refuses_an_implausible_recording(tmp_path):
             cols['accel_y'][:] = 6.0e34
     rc, out, err = cli('compare', _bag(tmp_path, edit), '--twin', 'default', '--json')
     assert rc == 2 and 'implausible recorded samples' in err and len(err.strip().splitlines()) == 1
+
+
+def test_view_analysis_gives_a_warn_and_no_verdict_for_an_implausible_block():
+    from bearing_twin.viz.bag_analysis import analyse_blocks
+    from bearing_twin.viz.verdicts import WARN
+    fs, n = C.FS, 1200
+    x = C.signal(40 * n) * 9.80665
+    blocks, speeds = [], []
+    for k in range(40):
+        stamp = round(k * n * 1e9 / fs)
+        b = x[k * n:(k + 1) * n].copy()
+        if k == 15:
+            b[10:20] = np.nan
+        blocks.append((stamp, fs, b, np.arange(n) / fs))
+        speeds.append((stamp, 2 * np.pi * C.RPM / 60))
+    speeds.append((speeds[-1][0], float('inf')))
+    res = analyse_blocks(blocks, speeds, bearing_by_designation('6205'), '6205')
+    warns = [r for r in res if r.status.values.get('plausibility_check')]
+    assert [r.status.values['plausibility_check'] for r in warns] == ['non_finite', 'speed']
+    assert all(r.status.level == WARN and 'verdict' not in r.status.values for r in warns)
+    bad_lo, bad_hi = blocks[15][0], blocks[16][0]
+    verdicts = [r for r in res if 'verdict' in r.status.values]
+    assert len(verdicts) >= 3
+    for r in verdicts:
+        lo, hi = int(r.status.values['window_start_ns']), int(r.status.values['window_end_ns'])
+        assert hi <= bad_lo or lo >= bad_hi
