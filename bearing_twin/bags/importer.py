@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from bearing_twin.analysis.loaders import G_M_S2, load_signal
+from bearing_twin.analysis.plausibility import assess
 from bearing_twin.bags.twin_bag import absolute
 from bearing_twin.bags.writer import BagWriter
 from bearing_twin.errors import UserError
@@ -101,6 +102,9 @@ def load_measurement(path, channel=None, fs=None, rpm=None, units=None, scale=No
         raise UserError(f'{path}: the file states no shaft speed; give --rpm')
     if not np.all(np.isfinite(speed)) or np.any(speed <= 0):
         raise UserError(f'{path}: shaft speed must be positive and finite')
+    screened = assess(sig, rec.fs_hz, speed=speed)
+    if not screened.ok:     # imported as recorded; the analysis of the bag excludes them again
+        notes.append(f'implausible samples in the recording: {screened.describe()}')
     return sig, float(rec.fs_hz), speed, desc
 
 
