@@ -219,20 +219,21 @@ def _scan(view, mm, size, keep) -> Scan:
                 except Corrupt as exc:
                     info.problem = str(exc)
                     raise
-                info.messages = 0
                 for r in records:
                     if isinstance(r, Schema):
                         sc.schemas[r.id] = r
                     elif isinstance(r, Channel):
                         sc.channels[r.id] = r
-                    else:
-                        if r.channel_id not in sc.channels:
-                            info.problem = f'a message of unknown channel {r.channel_id} in the chunk'
-                            raise Corrupt(info.problem)
-                        info.messages += 1
-                        sc.channel_counts[r.channel_id] = sc.channel_counts.get(r.channel_id, 0) + 1
-                        if keep:
-                            sc.messages.append((r, pos))
+                msgs = [r for r in records if isinstance(r, Message)]
+                unknown = next((m.channel_id for m in msgs if m.channel_id not in sc.channels), None)
+                if unknown is not None:
+                    info.problem = f'a message of unknown channel {unknown} in the chunk'
+                    raise Corrupt(info.problem)
+                info.messages = len(msgs)
+                for m in msgs:
+                    sc.channel_counts[m.channel_id] = sc.channel_counts.get(m.channel_id, 0) + 1
+                if keep:
+                    sc.messages.extend((m, pos) for m in msgs)
             elif opcode == Opcode.SCHEMA:
                 r = Schema.read(_stream(body))
                 sc.schemas.setdefault(r.id, r)
