@@ -10,6 +10,7 @@ import contextlib
 import io
 import os
 import random
+import zlib
 
 import numpy as np
 import pytest
@@ -114,7 +115,7 @@ def _format_cases(ext, make, extra, checked, tmp_path):
     clean_path = tmp_path / ('clean' + ext)
     clean_path.write_bytes(clean)
     ref = load_signal(clean_path, **extra)
-    rng = random.Random(hash(ext) % 1000 + 16)
+    rng = random.Random(zlib.crc32(ext.encode()))     # str hash() differs per process
     refused = identical = screened = 0
     for i in range(CASES):
         data = C.damage(clean, C.KINDS[i % 4], rng)

@@ -140,8 +140,8 @@ def _read_csv(path, channel, fs, shaft_hz):
     try:
         with open(path, newline='', encoding='utf-8') as f:
             rows = list(csv.reader(f))
-    except UnicodeDecodeError:
-        raise UserError(f'{path}: not a text CSV file') from None
+    except (UnicodeDecodeError, csv.Error) as exc:   # csv.Error: a NUL byte, a field over 128 KiB
+        raise UserError(f'{path}: not a text CSV file ({type(exc).__name__})') from None
     rows = [r for r in rows if r and any(c.strip() for c in r)]
     if not rows:
         raise UserError(f'{path}: empty CSV file')
@@ -185,8 +185,9 @@ def _read_wav(path, channel, fs, shaft_hz):
         with wave.open(str(path), 'rb') as w:
             nch, width, rate, nframes = w.getnchannels(), w.getsampwidth(), w.getframerate(), w.getnframes()
             raw = w.readframes(nframes)
-    except (wave.Error, EOFError) as exc:
-        raise UserError(f'{path}: not a readable WAV file ({exc})') from None
+    except (wave.Error, EOFError, RuntimeError, ValueError, OverflowError) as exc:
+        # the wave module raises a bare RuntimeError for a chunk size beyond the file
+        raise UserError(f'{path}: not a readable WAV file ({type(exc).__name__}: {exc})') from None
     if width not in (1, 2, 4) or len(raw) < nch * width:
         raise UserError(f'{path}: unsupported WAV sample width {width} bytes or no data')
     usable = len(raw) // (nch * width) * nch * width

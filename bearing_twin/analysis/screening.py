@@ -39,5 +39,6 @@ def diagnose_screened(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettin
 
 def unclear_result(p, shaft_hz) -> dict:
     """The result of a record that left nothing to diagnose, in the shape of Diagnosis.to_dict()'s head."""
+    shaft_hz = float(shaft_hz) if shaft_hz is not None and math.isfinite(shaft_hz) else None
     return {'verdict': 'unclear', 'confidence': 0.0, 'shaft_hz': shaft_hz,
             'evidence': 'no diagnosis: ' + p.describe(), 'plausibility': p.to_dict()}
