@@ -260,3 +260,16 @@ def test_hostile_array_headers_are_refused(tmp_path):
     with pytest.raises(UserError, match='cannot read as a MATLAB file') as exc:
         load_signal(p, fs=C.FS)
     _one_line(exc.value)
+
+
+def test_mat_element_of_undefined_type_is_refused_not_a_crash(tmp_path):
+    """scipy's compiled reader segfaults on it (found by `make fuzz`): analysis.mat_bounds refuses it first."""
+    import struct
+    b = bytearray(C.mat_bytes(C.signal()))
+    i = b.rfind(struct.pack('<II', 9, 8))          # the miDOUBLE tag of the RPM value
+    b[i] = 57
+    p = tmp_path / 'type57.mat'
+    p.write_bytes(bytes(b))
+    with pytest.raises(UserError, match='undefined type 57') as exc:
+        load_signal(p, fs=C.FS)
+    _one_line(exc.value)

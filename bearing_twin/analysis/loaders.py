@@ -13,6 +13,7 @@ import zipfile
 import numpy as np
 import scipy.io
 
+from bearing_twin.analysis.mat_bounds import check_mat
 from bearing_twin.analysis.npz_bounds import check_npz
 from bearing_twin.errors import UserError
 
@@ -65,6 +66,7 @@ def load_signal(path, channel=None, fs=None, rpm=None, recover=False) -> Recordi
 
 
 def _read_mat(path, channel, fs, shaft_hz):
+    check_mat(path)
     try:
         data = scipy.io.loadmat(path)
     except Exception as exc:  # scipy raises several types for truncated or foreign files
