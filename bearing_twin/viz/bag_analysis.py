@@ -4,9 +4,9 @@ Same rules as bearing_twin.ros.analysis_node, so `bearing-twin view` of a bag sh
 analysis node would have published: every ``hop_s`` of data time the newest window is diagnosed; the
 window is the shortest that resolves the bearing's lines at the window's mean speed (within
 min/max_window_s); a gap in the stamps restarts the window; a block failing a plausibility check
-(analysis.plausibility.check_block) gives a WARN naming the check, no verdict, and restarts the window. The numerics are
-bearing_twin.analysis.detector's; this module only slices the stream and formats the result as the
-node's DiagnosticStatus would read.
+(analysis.plausibility.check_block) gives a WARN naming the check, no verdict, and restarts the
+window. The numerics are bearing_twin.analysis.detector's; this module only slices the stream and
+formats the result as the node's DiagnosticStatus would read.
 """
 from dataclasses import dataclass
 import math
