@@ -13,6 +13,8 @@ import zipfile
 import numpy as np
 import scipy.io
 
+from bearing_twin.io.mat_bounds import check_mat
+from bearing_twin.io.npz_bounds import check_npz
 from bearing_twin.errors import UserError
 
 G_M_S2 = 9.80665  # standard gravity: CWRU accelerometers are in g
@@ -29,8 +31,11 @@ class Recording:
     speed_rad_s: np.ndarray | None = None        # per-sample shaft speed where the file has one
 
 
-def load_signal(path, channel=None, fs=None, rpm=None) -> Recording:
-    """Load one channel of a recording. fs (Hz) and rpm override or supply what the file lacks."""
+def load_signal(path, channel=None, fs=None, rpm=None, recover=False) -> Recording:
+    """Load one channel of a recording. fs (Hz) and rpm override or supply what the file lacks.
+
+    ``recover``: read a damaged or truncated .mcap bag from its valid chunks (bags.reader).
+    """
     path = Path(path)
     if not path.exists():
         raise UserError(f'{path}: no such file')
@@ -46,7 +51,10 @@ def load_signal(path, channel=None, fs=None, rpm=None) -> Recording:
     if ext not in readers:
         raise UserError(f'{path}: unknown file type {ext or "(none)"!r}; expected one of '
                         + ', '.join(readers))
-    rec = readers[ext](path, channel, fs, None if rpm is None else float(rpm) / 60.0)
+    if recover and ext != '.mcap':
+        raise UserError(f'{path}: --recover applies to .mcap bags only')
+    rec = readers[ext](path, channel, fs, None if rpm is None else float(rpm) / 60.0, **(
+        {'recover': True} if recover else {}))
     sig = np.asarray(rec.signal, dtype=np.float64).ravel()
     if sig.size < 16:
         raise UserError(f'{path}: channel {rec.source.get("channel")!r} holds only {sig.size} samples')
@@ -58,6 +66,7 @@ def load_signal(path, channel=None, fs=None, rpm=None) -> Recording:
 
 
 def _read_mat(path, channel, fs, shaft_hz):
+    check_mat(path)
     try:
         data = scipy.io.loadmat(path)
     except Exception as exc:  # scipy raises several types for truncated or foreign files
@@ -78,7 +87,8 @@ def _read_mat(path, channel, fs, shaft_hz):
             raise UserError(f'{path}: {what} channel matching {want!r} (series in file: {known}); '
                             'choose one with --channel')
         name = hits[0]
-    sig = np.asarray(series[name], dtype=float).ravel() * G_M_S2
+    with np.errstate(over='ignore'):   # a damaged value overflows to inf: refused as non-finite below
+        sig = np.asarray(series[name], dtype=float).ravel() * G_M_S2
     rpm_keys = [k for k in arrays if k.upper().endswith('RPM') and arrays[k].size >= 1]
     shaft = float(np.ravel(arrays[rpm_keys[0]])[0]) / 60.0 if rpm_keys else None
     if shaft is not None and not shaft > 0:
@@ -132,8 +142,8 @@ def _read_csv(path, channel, fs, shaft_hz):
     try:
         with open(path, newline='', encoding='utf-8') as f:
             rows = list(csv.reader(f))
-    except UnicodeDecodeError:
-        raise UserError(f'{path}: not a text CSV file') from None
+    except (UnicodeDecodeError, csv.Error) as exc:   # csv.Error: a NUL byte, a field over 128 KiB
+        raise UserError(f'{path}: not a text CSV file ({type(exc).__name__})') from None
     rows = [r for r in rows if r and any(c.strip() for c in r)]
     if not rows:
         raise UserError(f'{path}: empty CSV file')
@@ -178,8 +188,9 @@ def _read_wav(path, channel, fs, shaft_hz):
         with wave.open(str(path), 'rb') as w:
             nch, width, rate, nframes = w.getnchannels(), w.getsampwidth(), w.getframerate(), w.getnframes()
             raw = w.readframes(nframes)
-    except (wave.Error, EOFError) as exc:
-        raise UserError(f'{path}: not a readable WAV file ({exc})') from None
+    except (wave.Error, EOFError, RuntimeError, ValueError, OverflowError) as exc:
+        # the wave module raises a bare RuntimeError for a chunk size beyond the file
+        raise UserError(f'{path}: not a readable WAV file ({type(exc).__name__}: {exc})') from None
     if width not in (1, 2, 4) or len(raw) < nch * width:
         raise UserError(f'{path}: unsupported WAV sample width {width} bytes or no data')
     usable = len(raw) // (nch * width) * nch * width
@@ -201,6 +212,7 @@ def _read_wav(path, channel, fs, shaft_hz):
 
 
 def _read_npz(path, channel, fs, shaft_hz):
+    check_npz(path)
     try:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
@@ -233,11 +245,11 @@ def _read_npz(path, channel, fs, shaft_hz):
     return Recording(data[name], float(rate), shaft, source, speed_rad_s=speed)
 
 
-def _read_mcap(path, channel, fs, shaft_hz):
+def _read_mcap(path, channel, fs, shaft_hz, recover=False):
     # A bag is decoded by bags/ (it needs the ROS message packages); imported here, at call time, so
     # that reading the other formats, and the analysis on top of them, never loads ROS.
     from bearing_twin.bags.vibration import read_vibration
-    rec = read_vibration(path)
+    rec = read_vibration(path, recover=recover)
     rate = float(fs or rec.fs_hz)
     return Recording(np.asarray(rec.signal, dtype=float), rate, shaft_hz or rec.shaft_hz, dict(rec.source),
                      speed_rad_s=rec.speed_rad_s)

@@ -11,6 +11,8 @@ import time
 import uuid
 from pathlib import Path
 
+import numpy as np
+
 from bearing_twin.bags.reader import deserialize, open_bag
 from bearing_twin.bags.vibration import vibration_axis
 from bearing_twin.errors import UserError
@@ -74,13 +76,14 @@ def _recording_id(path: Path) -> str:
 
 
 def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=None, channel=None,
-               rpm=None, n_harmonics=3, rates=Rates()) -> dict:
+               rpm=None, n_harmonics=3, rates=Rates(), recover=False) -> dict:
     """Write the rerun recording of ``bag_path`` to ``rrd_path`` (or a spawned viewer); a summary dict.
 
     ``bearing``: designation for the fault-frequency markers and the analysis; default: the one the
     bag's verdicts name, else 6203_paper for a twin bag and 6205 for an imported recording.
     ``rpm``: shaft speed for the analysis of a bag without motor/speed (ignored where the bag has it).
     ``rates``: what is kept at the full rate and what only decimated (bearing_twin.viz.rates).
+    ``recover``: read a damaged or truncated bag from its valid chunks (bags.reader); noted in the summary.
     """
     if rpm is not None and not (isinstance(rpm, (int, float)) and 0 < rpm < 1e6):
         raise UserError(f'--rpm {rpm}: must be a positive shaft speed in rpm')
@@ -88,10 +91,10 @@ def record_bag(bag_path, rrd_path=None, *, spawn=False, bearing=None, namespace=
     bag_path = Path(bag_path)
     if rrd_path is not None:
         check_rrd_path(rrd_path)
-    bag = open_bag(bag_path)
+    bag = open_bag(bag_path, recover=recover)
     topics = _bag_topics(bag, namespace)
     vib = topics['vibration']
-    meta = _metadata(bag_path)
+    meta = _metadata(bag_path) if bag.recovery is None else bag.recovered_metadata
     if bearing is not None:
         geometry(bearing)           # an unknown designation fails before anything is written
     ns = namespace if namespace is not None else vib[:-len('/' + TOPICS['vibration'].name)]
@@ -156,7 +159,9 @@ class _Replay:
         self.field = self.field or vibration_axis(self.bag.path, cols, self.channel)
         t_off = cols['t_offset']
         if self.field in cols and t_off.size >= 2:
-            self.blocks.append((stamp, (t_off.size - 1) / float(t_off[-1] - t_off[0]), cols[self.field]))
+            with np.errstate(all='ignore'):
+                rate = (t_off.size - 1) / np.float64(t_off[-1] - t_off[0])
+            self.blocks.append((stamp, rate, cols[self.field], t_off))
 
     def _signals(self, msg):
         self.log.signals(*pointcloud_arrays(msg))
@@ -186,7 +191,9 @@ class _Replay:
 
 def _log_verdicts_and_spectra(log, replay, geom, bearing, analysed, rpm) -> list:
     """The bag's own spectra, or (a bag without verdicts) the analysis of its vibration; the notes."""
-    blocks, speeds, notes = replay.blocks, replay.speeds, []
+    blocks, speeds = replay.blocks, replay.speeds
+    bag = replay.bag
+    notes = [f'recovered: {bag.recovery.describe(bag.duration_s)}'] if bag.recovery is not None else []
     if analysed and blocks and not speeds:
         if rpm is not None:
             speeds = [(blocks[0][0], rpm * 2 * math.pi / 60)]
