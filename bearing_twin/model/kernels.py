@@ -332,37 +332,6 @@ def _biquads(sos, zst, base, x):
     return x
 
 
-@njit(cache=True)
-def _electromech_step(prm, st, f_set, t_load, dt, y, k1, k2, k3, k4, tmp):
-    """One RK4 step of the electrical and mechanical states, the bearing friction of the last sample
-    held; the supply frequency follows its ramp. Returns the shaft angle before and after, and the new
-    supply frequency."""
-    fe0 = st[S_FE]
-    fe1 = _supply_step(prm, fe0, f_set, dt)
-    fem = 0.5 * (fe0 + fe1)
-    fn = st[S_FNAVG]
-    tc = st[S_TGEO]
-    for j in range(N_ELECTROMECH):
-        y[j] = st[j]
-    electromech_rhs(prm, y, fe0, t_load, fn, tc, k1)
-    for j in range(N_ELECTROMECH):
-        tmp[j] = y[j] + 0.5 * dt * k1[j]
-    electromech_rhs(prm, tmp, fem, t_load, fn, tc, k2)
-    for j in range(N_ELECTROMECH):
-        tmp[j] = y[j] + 0.5 * dt * k2[j]
-    electromech_rhs(prm, tmp, fem, t_load, fn, tc, k3)
-    for j in range(N_ELECTROMECH):
-        tmp[j] = y[j] + dt * k3[j]
-    electromech_rhs(prm, tmp, fe1, t_load, fn, tc, k4)
-    th0 = st[S_TH]
-    for j in range(N_ELECTROMECH):
-        st[j] = y[j] + dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    th1 = st[S_TH]
-    st[S_FE] = fe1
-    st[S_THE] += TWO_PI * fem * dt
-    return th0, th1, fe1
-
-
 @njit(cache=True, inline='always')
 def _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa):
     """xa = e^{hA} xb + h phi1(hA) (B f0 + g): the linear structure over one sub-step with the forces
@@ -392,50 +361,6 @@ def _etd_correct(etd_b2, xa, dfx, dfy, xb):
         xb[j] = xa[j] + etd_b2[j, 1] * dfy
 
 
-@njit(cache=True)
-def _bearing_sample(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, th0, th1, offsets, cosb, sinb,
-                    depth, slope, xb, xa):
-    """The bearing over one output sample: n_sub ETD2RK steps, the shaft angle interpolated from th0 to
-    th1. Updates the bearing states, filters and force averages in st; returns the outer-ring
-    acceleration after the sensor's anti-alias filter and the last contact forces."""
-    n_sub = int(prm[P_NSUB])
-    for j in range(N_BEARING):
-        xb[j] = st[S_XS + j]
-    fx0 = st[S_FX]
-    fy0 = st[S_FY]
-    fn_acc = 0.0
-    tc_acc = 0.0
-    ax = 0.0
-    ay = 0.0
-    fx1 = fx0
-    fy1 = fy0
-    fn1 = st[S_FN]
-    for m in range(n_sub):
-        th = th0 + (th1 - th0) * (m + 1) / n_sub
-        ball_geometry(prm, faults, th, offsets, cosb, sinb, depth, slope)
-        _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa)
-        fxa, fya, fna, tca = contact_forces(prm, xa[0] - xa[2], xa[1] - xa[3], cosb, sinb, depth, slope)
-        _etd_correct(etd_b2, xa, fxa - fx0, fya - fy0, xb)
-        fx1, fy1, fn1, tc1 = contact_forces(prm, xb[0] - xb[2], xb[1] - xb[3], cosb, sinb, depth,
-                                            slope)
-        fn_acc += fn1
-        tc_acc += tc1
-        for j in range(N_BEARING):
-            st[S_XS + j] = xb[j]
-        ax, ay = pedestal_accel(prm, st, fx1, fy1)
-        if prm[P_AA] > 0.0:
-            ax = _biquads(sos, st, S_FILT, ax)
-            ay = _biquads(sos, st, S_FILT + 4, ay)
-        fx0 = fx1
-        fy0 = fy1
-    st[S_FX] = fx1
-    st[S_FY] = fy1
-    st[S_FN] = fn1
-    st[S_FNAVG] = fn_acc / n_sub
-    st[S_TGEO] = tc_acc / n_sub
-    return ax, ay, fx1, fy1
-
-
 @njit(cache=True, inline='always')
 def _sensor_noise(seed, idx, sigma):
     """The seeded white noise of sample idx on x and y (Box-Muller: one pair of uniforms gives both)."""
@@ -446,7 +371,7 @@ def _sensor_noise(seed, idx, sigma):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _write_outputs(prm, st, out, k, ax, ay, nx, ny, th1, fe1, t_load, fx1, fy1):
     """Row k of the outputs: the sensor's acceleration (band-limited ring acceleration, background
     lines, noise) and the machine's signals."""
@@ -477,6 +402,7 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
     """Advance the twin by n output samples (multirate ETD2/RK4). Writes out[n, N_OUT]; updates st."""
     fs = prm[P_FS]
     dt = 1.0 / fs
+    n_sub = int(prm[P_NSUB])
     nb = int(prm[P_NB])
     offsets = np.empty((5, nb))
     draws = np.full((3, nb), np.nan)
@@ -497,10 +423,69 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
     xa = np.empty(N_BEARING)
     sigma = prm[P_NOISE] * math.sqrt(fs / 2.0)
     for k in range(n):
-        th0, th1, fe1 = _electromech_step(prm, st, f_set, t_load, dt, y, k1, k2, k3, k4, tmp)
+        # --- electrical and mechanical: one RK4 step with the bearing friction of the last sample held
+        fe0 = st[S_FE]
+        fe1 = _supply_step(prm, fe0, f_set, dt)
+        fem = 0.5 * (fe0 + fe1)
+        fn = st[S_FNAVG]
+        tc = st[S_TGEO]
+        for j in range(N_ELECTROMECH):
+            y[j] = st[j]
+        electromech_rhs(prm, y, fe0, t_load, fn, tc, k1)
+        for j in range(N_ELECTROMECH):
+            tmp[j] = y[j] + 0.5 * dt * k1[j]
+        electromech_rhs(prm, tmp, fem, t_load, fn, tc, k2)
+        for j in range(N_ELECTROMECH):
+            tmp[j] = y[j] + 0.5 * dt * k2[j]
+        electromech_rhs(prm, tmp, fem, t_load, fn, tc, k3)
+        for j in range(N_ELECTROMECH):
+            tmp[j] = y[j] + dt * k3[j]
+        electromech_rhs(prm, tmp, fe1, t_load, fn, tc, k4)
+        th0 = st[S_TH]
+        for j in range(N_ELECTROMECH):
+            st[j] = y[j] + dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        th1 = st[S_TH]
+        st[S_FE] = fe1
+        st[S_THE] += TWO_PI * fem * dt
+        # --- bearing: n_sub ETD2RK steps, shaft angle interpolated across the sample. This loop and the
+        # RK4 step above stay in this body: moved into functions of their own (inlined or not) they
+        # measured 7-15 % slower with numba 0.68, on the twin's hot path.
         _ball_offsets_cached(prm, seed, th0, offsets, draws)
-        ax, ay, fx1, fy1 = _bearing_sample(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, th0, th1,
-                                           offsets, cosb, sinb, depth, slope, xb, xa)
+        for j in range(N_BEARING):
+            xb[j] = st[S_XS + j]
+        fx0 = st[S_FX]
+        fy0 = st[S_FY]
+        fn_acc = 0.0
+        tc_acc = 0.0
+        ax = 0.0
+        ay = 0.0
+        fx1 = fx0
+        fy1 = fy0
+        fn1 = st[S_FN]
+        for m in range(n_sub):
+            th = th0 + (th1 - th0) * (m + 1) / n_sub
+            ball_geometry(prm, faults, th, offsets, cosb, sinb, depth, slope)
+            _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa)
+            fxa, fya, fna, tca = contact_forces(prm, xa[0] - xa[2], xa[1] - xa[3], cosb, sinb, depth, slope)
+            _etd_correct(etd_b2, xa, fxa - fx0, fya - fy0, xb)
+            fx1, fy1, fn1, tc1 = contact_forces(prm, xb[0] - xb[2], xb[1] - xb[3], cosb, sinb, depth,
+                                                slope)
+            fn_acc += fn1
+            tc_acc += tc1
+            for j in range(N_BEARING):
+                st[S_XS + j] = xb[j]
+            ax, ay = pedestal_accel(prm, st, fx1, fy1)
+            if prm[P_AA] > 0.0:
+                ax = _biquads(sos, st, S_FILT, ax)
+                ay = _biquads(sos, st, S_FILT + 4, ay)
+            fx0 = fx1
+            fy0 = fy1
+        st[S_FX] = fx1
+        st[S_FY] = fy1
+        st[S_FN] = fn1
+        st[S_FNAVG] = fn_acc / n_sub
+        st[S_TGEO] = tc_acc / n_sub
+        # --- sensor: band-limited ring acceleration, background lines, seeded noise by sample index
         nx, ny = _sensor_noise(seed, sample0 + k, sigma)
         _write_outputs(prm, st, out, k, ax, ay, nx, ny, th1, fe1, t_load, fx1, fy1)
 
