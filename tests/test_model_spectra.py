@@ -8,6 +8,8 @@ import pytest
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from physics_helpers import line_amplitude, line_db, simulate, squared_envelope_spectrum, strongest_line
 
+pytestmark = pytest.mark.slow          # 16 runs of 4 simulated seconds each
+
 BAND_HZ = (10000.0, 20000.0)       # around the 15 kHz structural resonance
 CASES = [(b, rpm) for b in ('6203_paper', '6205') for rpm in (600, 1500)]
 # The ball unloads at the spall's entry and strikes at its exit, a time tau apart: the envelope spectrum
