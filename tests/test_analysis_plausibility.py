@@ -115,7 +115,8 @@ def test_analyze_bag_mostly_stuck_is_unclear(tmp_path):
     assert rc == 0, err
     res = json.loads(out)
     assert res['verdict'] == 'unclear' and res['confidence'] == 0.0
-    assert res['plausibility']['mostly_implausible'] and res['plausibility']['excluded'][0]['check'] == 'stuck'
+    plaus = res['plausibility']
+    assert plaus['mostly_implausible'] and plaus['excluded'][0]['check'] == 'stuck'
     rc, out, err = cli('analyze', path)
     assert rc == 0 and 'implausible samples: excluded stuck' in out and 'verdict: unclear' in out
 

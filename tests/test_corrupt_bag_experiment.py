@@ -65,7 +65,7 @@ def test_forty_damaged_copies(tmp_path, variant):
         data[pos + 9:pos + 13] = bytes(4)
     tally = {'tracebacks': 0, 'refused': 0, 'verdicts': 0, 'crc_failing': 0, 'crc_failing_with_verdict': 0}
     rows = []
-    for kind, p in copies(tmp_path, bytes(data)):
+    for _kind, p in copies(tmp_path, bytes(data)):
         rc, out, err, tb = analyze_in_process(p)
         bad_crc = crc_fails(p)
         tally['crc_failing'] += bad_crc

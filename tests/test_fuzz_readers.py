@@ -198,8 +198,9 @@ def test_pointcloud_wrong_field_types_and_sizes():
         decoded += 1
         n = int(m.width) * int(m.height)
         assert all(len(v) == n for v in cols.values())
-        if n == len(ref['t_offset']) and [(g.name, g.offset, g.datatype, g.count) for g in m.fields] == \
-                [(g.name, g.offset, g.datatype, g.count) for g in clean.fields] and m.point_step == clean.point_step:
+        layout = [(g.name, g.offset, g.datatype, g.count) for g in m.fields]
+        clean_layout = [(g.name, g.offset, g.datatype, g.count) for g in clean.fields]
+        if n == len(ref['t_offset']) and layout == clean_layout and m.point_step == clean.point_step:
             assert all(np.array_equal(cols[k], ref[k]) for k in ref)
     assert refused > CASES / 3 and decoded > 0
 
@@ -242,7 +243,8 @@ def test_hostile_array_headers_are_refused(tmp_path):
     import struct
     import zipfile
     header = io.BytesIO()
-    np.lib.format.write_array_header_1_0(header, {'descr': '<f8', 'fortran_order': False, 'shape': (2 ** 40,)})
+    np.lib.format.write_array_header_1_0(header, {'descr': '<f8', 'fortran_order': False,
+                                                  'shape': (2 ** 40,)})
     rate = io.BytesIO()
     np.save(rate, np.array(C.FS))
     p = tmp_path / 'huge.npz'

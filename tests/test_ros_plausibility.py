@@ -48,13 +48,15 @@ def test_implausible_messages_give_a_warn_and_no_verdict(tmp_path):
             if check is not None:
                 bad_stamps.append(stamp)
                 start = k + 1           # the window restarts after the spoiled block
-                w.wait(lambda: len(statuses(diag, '/bearing')) > before, 20.0, f'the WARN of block {k}')
+                w.wait(lambda before=before: len(statuses(diag, '/bearing')) > before, 20.0,
+                       f'the WARN of block {k}')
                 st = statuses(diag, '/bearing')[-1]
                 assert st.level == WARN and diag_values(st)['plausibility_check'] == check, diag_values(st)
                 assert 'implausible input' in st.message and 'verdict' not in diag_values(st)
             elif k >= start and (k - start) % 5 == 4:
                 # flow control: the node analyses every hop (5 blocks) after its window (re)starts
-                w.wait(lambda: len(statuses(diag, '/bearing')) > before, 20.0, f'the status of block {k}')
+                w.wait(lambda before=before: len(statuses(diag, '/bearing')) > before, 20.0,
+                       f'the status of block {k}')
         before = len(statuses(diag, '/bearing'))
         nan_speed = TwistStamped()
         nan_speed.header.stamp = ns_to_stamp(t0)

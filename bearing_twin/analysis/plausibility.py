@@ -80,7 +80,8 @@ def _runs(x):
 
 
 def value_masks(x, bound=ACCEL_BOUND_M_S2) -> dict:
-    """check name -> boolean mask of the samples of x failing it (non_finite, beyond_bound, stuck, clipped)."""
+    """check name -> boolean mask of the samples of x failing it (non_finite, beyond_bound, stuck,
+    clipped)."""
     x = np.asarray(x, dtype=np.float64)
     finite = np.isfinite(x)
     masks = {'non_finite': ~finite, 'beyond_bound': finite & (np.abs(np.where(finite, x, 0.0)) > bound)}

@@ -52,6 +52,27 @@ def _csv_speed(path, column):
     return v * factor
 
 
+def _in_m_s2(path, ext, rec, units, scale, notes):
+    """(signal in m/s^2, what the file's unit was) of a loaded recording; raises UserError."""
+    if ext == '.mat':
+        return rec.signal, 'g in file, stored as m/s^2'
+    if ext == '.csv':
+        unit = units or csv_units_from_name(str(rec.source.get('channel')))
+        if unit is None:
+            unit = 'g'
+            notes.append(f'CSV column {rec.source.get("channel")!r} carries no unit: assuming g '
+                         '(give --units m/s^2 otherwise)')
+        if unit not in UNIT_FACTORS:
+            raise UserError(f'--units {unit!r}: expected one of {", ".join(UNIT_FACTORS)}')
+        return rec.signal * UNIT_FACTORS[unit], f'{unit} in file, stored as m/s^2'
+    if scale is None:
+        raise UserError(f'{path}: WAV samples have no physical unit; give --scale '
+                        '(m/s^2 at full scale)')
+    if not math.isfinite(scale) or scale <= 0:
+        raise UserError(f'--scale {scale}: must be a positive number (m/s^2 at full scale)')
+    return rec.signal * float(scale), f'full scale x {scale} m/s^2'
+
+
 def load_measurement(path, channel=None, fs=None, rpm=None, units=None, scale=None,
                      speed_column=None, notes=None):
     """(signal m/s^2, fs_hz, speed_rad_s per sample, description dict); raises UserError on bad input."""
@@ -69,28 +90,8 @@ def load_measurement(path, channel=None, fs=None, rpm=None, units=None, scale=No
         raise UserError('--speed-column applies to CSV files only')
     notes = notes if notes is not None else []
     rec = load_signal(path, channel=channel, fs=fs, rpm=rpm)
-    sig = rec.signal
     desc = {'input': str(path), 'channel': str(rec.source.get('channel')), 'fs_hz': rec.fs_hz}
-    if ext == '.mat':
-        desc['units'] = 'g in file, stored as m/s^2'
-    elif ext == '.csv':
-        unit = units or csv_units_from_name(str(rec.source.get('channel')))
-        if unit is None:
-            unit = 'g'
-            notes.append(f'CSV column {rec.source.get("channel")!r} carries no unit: assuming g '
-                         '(give --units m/s^2 otherwise)')
-        if unit not in UNIT_FACTORS:
-            raise UserError(f'--units {unit!r}: expected one of {", ".join(UNIT_FACTORS)}')
-        sig = sig * UNIT_FACTORS[unit]
-        desc['units'] = f'{unit} in file, stored as m/s^2'
-    else:
-        if scale is None:
-            raise UserError(f'{path}: WAV samples have no physical unit; give --scale '
-                            '(m/s^2 at full scale)')
-        if not math.isfinite(scale) or scale <= 0:
-            raise UserError(f'--scale {scale}: must be a positive number (m/s^2 at full scale)')
-        sig = sig * float(scale)
-        desc['units'] = f'full scale x {scale} m/s^2'
+    sig, desc['units'] = _in_m_s2(path, ext, rec, units, scale, notes)
     if speed_column is not None:
         speed = _csv_speed(path, speed_column)
         if speed.size != sig.size:

@@ -183,111 +183,147 @@ def scan(path, keep=False) -> Scan:
         if size == 0:
             return Scan(size)
         with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
-            return _scan(mm, mm, size, keep)   # slices of an mmap are bytes copies: no view outlives it
+            # slices of an mmap are bytes copies: no view outlives it
+            return _Scanner(mm, mm, size, keep).run()
 
 
-def _scan(view, mm, size, keep) -> Scan:
-    sc = Scan(size)
-    pos = len(MAGIC)
-    chunk_indexes, meta_index, metadata = [], [], []
-    data_end = summary_start = None
-    footer = None
-    finished_file = _looks_finished(mm, size)
-    while pos < size:
-        if pos + 9 > size:
-            break                               # an incomplete record header: the truncated tail
-        opcode = view[pos]
-        (length,) = struct.unpack_from('<Q', view, pos + 1)
-        end = pos + 9 + length
-        if length > size - pos - 9:
-            if not finished_file:
-                break                           # the record being written when the writer stopped
-            sc.problems.append((pos, f'record (opcode {opcode:#04x}) claims {length} bytes, '
-                                     f'beyond the end of the file ({size} bytes)'))
-            pos = _resync(mm, pos, size) if keep else None
-            if pos is None:
+class _Scanner:
+    """One pass over the records of a file: a reader per record kind fills in the Scan and collects
+    what the summary section is checked against once the footer is reached."""
+
+    def __init__(self, view, mm, size, keep):
+        self.view, self.mm, self.size, self.keep = view, mm, size, keep
+        self.sc = Scan(size)
+        self.chunk_indexes, self.meta_index, self.metadata = [], [], []    # metadata: (offset, name)
+        self.summary_start = None
+        self.footer = None
+        # each reader takes (record offset, record end, record body); raises Corrupt or UNREADABLE
+        self.readers = {
+            Opcode.CHUNK: self._read_chunk,
+            Opcode.SCHEMA: self._read_schema,
+            Opcode.CHANNEL: self._read_channel,
+            Opcode.MESSAGE: self._read_message,
+            Opcode.HEADER: self._read_header,
+            Opcode.METADATA: self._read_metadata,
+            Opcode.CHUNK_INDEX: self._read_chunk_index,
+            Opcode.METADATA_INDEX: self._read_metadata_index,
+            Opcode.STATISTICS: self._read_statistics,
+            Opcode.DATA_END: self._read_data_end,
+            Opcode.FOOTER: self._read_footer,
+        }
+
+    def run(self) -> Scan:
+        sc, view, size = self.sc, self.view, self.size
+        pos = len(MAGIC)
+        finished_file = _looks_finished(self.mm, size)
+        # pos + 9 > size: an incomplete record header, the truncated tail; pos None: no chunk to resync at
+        while pos is not None and pos + 9 <= size:
+            opcode = view[pos]
+            (length,) = struct.unpack_from('<Q', view, pos + 1)
+            end = pos + 9 + length
+            if length > size - pos - 9:
+                if not finished_file:
+                    break                           # the record being written when the writer stopped
+                sc.problems.append((pos, f'record (opcode {opcode:#04x}) claims {length} bytes, '
+                                         f'beyond the end of the file ({size} bytes)'))
+                pos = _resync(self.mm, pos, size) if self.keep else None
+                continue
+            problem = self._read_record(opcode, pos, end)
+            if problem is not None:
+                sc.problems.append((pos, problem))
+                if not self.keep:
+                    break
+                if opcode not in (Opcode.CHUNK, Opcode.DATA_END):
+                    # the record's own length may be what is damaged: go on at the next chunk that holds
+                    pos = _resync(self.mm, pos, size)
+                    continue
+            pos = sc.kept_bytes = end
+            if self.footer is not None:
                 break
-            continue
-        body = view[pos + 9:end]
-        n_problems = len(sc.problems)
+        sc.finished = self.footer is not None
+        if self.footer is not None:
+            _check_summary(sc, view, size, self.footer, self.summary_start, self.chunk_indexes,
+                           self.meta_index, self.metadata)
+        return sc
+
+    def _read_record(self, opcode, pos, end):
+        """What fails in the record at ``pos``, None when it passes."""
+        reader = self.readers.get(opcode)
         try:
-            if opcode == Opcode.CHUNK:
-                info = ChunkInfo(pos, 0, 0)
-                sc.chunks.append(info)
-                try:
-                    records = _chunk(body, info)
-                except Corrupt as exc:
-                    info.problem = str(exc)
-                    raise
-                for r in records:
-                    if isinstance(r, Schema):
-                        sc.schemas[r.id] = r
-                    elif isinstance(r, Channel):
-                        sc.channels[r.id] = r
-                msgs = [r for r in records if isinstance(r, Message)]
-                unknown = next((m.channel_id for m in msgs if m.channel_id not in sc.channels), None)
-                if unknown is not None:
-                    info.problem = f'a message of unknown channel {unknown} in the chunk'
-                    raise Corrupt(info.problem)
-                info.messages = len(msgs)
-                for m in msgs:
-                    sc.channel_counts[m.channel_id] = sc.channel_counts.get(m.channel_id, 0) + 1
-                if keep:
-                    sc.messages.extend((m, pos) for m in msgs)
-            elif opcode == Opcode.SCHEMA:
-                r = Schema.read(_stream(body))
-                sc.schemas.setdefault(r.id, r)
-            elif opcode == Opcode.CHANNEL:
-                r = Channel.read(_stream(body))
-                sc.channels.setdefault(r.id, r)
-            elif opcode == Opcode.MESSAGE:
-                raise Corrupt('a message outside a chunk (this reader expects chunked bags)')
-            elif opcode == Opcode.HEADER:
-                Header.read(_stream(body))
-            elif opcode == Opcode.METADATA:
-                r = Metadata.read(_stream(body))
-                metadata.append((pos, r.name))
-                sc.metadata[r.name] = dict(r.metadata)
-            elif opcode == Opcode.CHUNK_INDEX:
-                chunk_indexes.append(ChunkIndex.read(_stream(body)))
-            elif opcode == Opcode.METADATA_INDEX:
-                meta_index.append(MetadataIndex.read(_stream(body)))
-            elif opcode == Opcode.STATISTICS:
-                sc.statistics = Statistics.read(_stream(body))
-            elif opcode == Opcode.DATA_END:
-                data_end = DataEnd.read(_stream(body))
-                summary_start = end
-                if data_end.data_section_crc and _crc(view, 0, pos) != data_end.data_section_crc:
-                    raise Corrupt('data section CRC mismatch (a record between the chunks: header, metadata or '
-                                  'an index, is damaged)')
-            elif opcode == Opcode.FOOTER:
-                footer = Footer.read(_stream(body))
-                if length != 20 or end + len(MAGIC) != size or bytes(view[end:]) != MAGIC:
-                    raise Corrupt('footer not at the end of the file')
+            if reader is not None:
+                reader(pos, end, self.view[pos + 9:end])
             elif opcode not in KNOWN_OPCODES and opcode < PRIVATE_OPCODES:
                 raise Corrupt(f'unknown record opcode {opcode:#04x}')
         except Corrupt as exc:
-            sc.problems.append((pos, str(exc)))
-            if not keep:
-                break
+            return str(exc)
         except UNREADABLE as exc:
-            sc.problems.append((pos, f'record (opcode {opcode:#04x}) unreadable ({type(exc).__name__})'))
-            if not keep:
-                break
-        if len(sc.problems) > n_problems and opcode not in (Opcode.CHUNK, Opcode.DATA_END):
-            # the record's own length may be what is damaged: go on at the next chunk that holds
-            nxt = _resync(mm, pos, size)
-            if nxt is None:
-                break
-            pos = nxt
-            continue
-        pos = sc.kept_bytes = end
-        if footer is not None:
-            break
-    sc.finished = footer is not None
-    if footer is not None:
-        _check_summary(sc, view, size, footer, summary_start, chunk_indexes, meta_index, metadata)
-    return sc
+            return f'record (opcode {opcode:#04x}) unreadable ({type(exc).__name__})'
+        return None
+
+    def _read_chunk(self, pos, end, body):
+        sc = self.sc
+        info = ChunkInfo(pos, 0, 0)
+        sc.chunks.append(info)
+        try:
+            records = _chunk(body, info)
+        except Corrupt as exc:
+            info.problem = str(exc)
+            raise
+        for r in records:
+            if isinstance(r, Schema):
+                sc.schemas[r.id] = r
+            elif isinstance(r, Channel):
+                sc.channels[r.id] = r
+        msgs = [r for r in records if isinstance(r, Message)]
+        unknown = next((m.channel_id for m in msgs if m.channel_id not in sc.channels), None)
+        if unknown is not None:
+            info.problem = f'a message of unknown channel {unknown} in the chunk'
+            raise Corrupt(info.problem)
+        info.messages = len(msgs)
+        for m in msgs:
+            sc.channel_counts[m.channel_id] = sc.channel_counts.get(m.channel_id, 0) + 1
+        if self.keep:
+            sc.messages.extend((m, pos) for m in msgs)
+
+    def _read_schema(self, pos, end, body):
+        r = Schema.read(_stream(body))
+        self.sc.schemas.setdefault(r.id, r)
+
+    def _read_channel(self, pos, end, body):
+        r = Channel.read(_stream(body))
+        self.sc.channels.setdefault(r.id, r)
+
+    def _read_message(self, pos, end, body):
+        raise Corrupt('a message outside a chunk (this reader expects chunked bags)')
+
+    def _read_header(self, pos, end, body):
+        Header.read(_stream(body))
+
+    def _read_metadata(self, pos, end, body):
+        r = Metadata.read(_stream(body))
+        self.metadata.append((pos, r.name))
+        self.sc.metadata[r.name] = dict(r.metadata)
+
+    def _read_chunk_index(self, pos, end, body):
+        self.chunk_indexes.append(ChunkIndex.read(_stream(body)))
+
+    def _read_metadata_index(self, pos, end, body):
+        self.meta_index.append(MetadataIndex.read(_stream(body)))
+
+    def _read_statistics(self, pos, end, body):
+        self.sc.statistics = Statistics.read(_stream(body))
+
+    def _read_data_end(self, pos, end, body):
+        data_end = DataEnd.read(_stream(body))
+        self.summary_start = end
+        if data_end.data_section_crc and _crc(self.view, 0, pos) != data_end.data_section_crc:
+            raise Corrupt('data section CRC mismatch (a record between the chunks: header, metadata '
+                          'or an index, is damaged)')
+
+    def _read_footer(self, pos, end, body):
+        self.footer = Footer.read(_stream(body))
+        if len(body) != 20 or end + len(MAGIC) != self.size or bytes(self.view[end:]) != MAGIC:
+            raise Corrupt('footer not at the end of the file')
 
 
 def _looks_finished(mm, size):
@@ -303,7 +339,15 @@ def _check_summary(sc, view, size, footer, summary_start, chunk_indexes, meta_in
         sc.problems.append((summary_start, 'summary CRC mismatch'))
         return
     sc.summary_valid = True
-    st = sc.statistics
+    _check_chunk_indexes(sc, summary_start, chunk_indexes)
+    if sc.statistics is not None:     # after the chunk indexes: a time range they refute fails the chunk
+        _check_statistics(sc, size, summary_start)
+    names = {(m.offset, m.name) for m in meta_index}
+    if meta_index and names != set(metadata):
+        sc.problems.append((summary_start, 'the metadata index disagrees with the metadata records'))
+
+
+def _check_chunk_indexes(sc, summary_start, chunk_indexes):
     scanned = {c.offset: c for c in sc.chunks}
     for ci in chunk_indexes:
         c = scanned.get(ci.chunk_start_offset)
@@ -315,19 +359,19 @@ def _check_summary(sc, view, size, footer, summary_start, chunk_indexes, meta_in
     if chunk_indexes and len(chunk_indexes) != len(sc.chunks):
         sc.problems.append((summary_start, f'the summary indexes {len(chunk_indexes)} chunks, the data '
                                            f'section holds {len(sc.chunks)}'))
-    if st is not None:
-        capacity = size // MIN_MESSAGE_RECORD_BYTES + sum(
-            MAX_CHUNK_BYTES // MIN_MESSAGE_RECORD_BYTES for _ in sc.chunks)
-        if st.message_count > capacity:
-            sc.problems.append((summary_start, f'statistics claim {st.message_count} messages, more than '
-                                               'the file can hold'))
-        elif not any(c.problem for c in sc.chunks):
-            total = sum(c.messages or 0 for c in sc.chunks)
-            if (st.message_count != total or st.chunk_count != len(sc.chunks)
-                    or {k: v for k, v in st.channel_message_counts.items() if v} != sc.channel_counts):
-                sc.problems.append((summary_start, f'statistics say {st.message_count} messages in '
-                                                   f'{st.chunk_count} chunks, the chunks hold {total} in '
-                                                   f'{len(sc.chunks)}'))
-    names = {(m.offset, m.name) for m in meta_index}
-    if meta_index and names != set(metadata):
-        sc.problems.append((summary_start, 'the metadata index disagrees with the metadata records'))
+
+
+def _check_statistics(sc, size, summary_start):
+    st = sc.statistics
+    capacity = size // MIN_MESSAGE_RECORD_BYTES + sum(
+        MAX_CHUNK_BYTES // MIN_MESSAGE_RECORD_BYTES for _ in sc.chunks)
+    if st.message_count > capacity:
+        sc.problems.append((summary_start, f'statistics claim {st.message_count} messages, more than '
+                                           'the file can hold'))
+    elif not any(c.problem for c in sc.chunks):
+        total = sum(c.messages or 0 for c in sc.chunks)
+        if (st.message_count != total or st.chunk_count != len(sc.chunks)
+                or {k: v for k, v in st.channel_message_counts.items() if v} != sc.channel_counts):
+            sc.problems.append((summary_start, f'statistics say {st.message_count} messages in '
+                                               f'{st.chunk_count} chunks, the chunks hold {total} in '
+                                               f'{len(sc.chunks)}'))

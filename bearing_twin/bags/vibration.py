@@ -47,7 +47,8 @@ def read_vibration(path, channel=None, recover=False) -> Recording:
         if fs is None and cols['t_offset'].size >= 2:
             fs = _rate(cols['t_offset'])
             if not (np.isfinite(fs) and fs > 0):
-                raise UserError(f'{path}: the t_offset of the first {vib_topic} message gives no sampling rate')
+                raise UserError(f'{path}: the t_offset of the first {vib_topic} message gives no '
+                                'sampling rate')
         if cols[name].size == 0:
             continue
         stamps.append(stamp)

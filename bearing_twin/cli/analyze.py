@@ -24,24 +24,28 @@ def add_arguments(p):
     p.add_argument('--json', action='store_true', help='print one JSON object')
 
 
+def _geometry(args, rec):
+    """The bearing to diagnose: --geometry, --bearing, the one a twin recording names, else 6205."""
+    from bearing_twin.model.bearing_geometry import BearingGeometry, bearing_by_designation, parse_geometry
+    if args.geometry:
+        return parse_geometry(args.geometry)
+    if args.bearing:
+        return bearing_by_designation(args.bearing)
+    if isinstance(rec.source.get('bearing'), dict):
+        # a twin's bag or .npz says which bearing it simulated
+        fields = {k: v for k, v in rec.source['bearing'].items() if k in BearingGeometry.__dataclass_fields__}
+        return BearingGeometry(**fields)
+    return bearing_by_designation('6205')
+
+
 def run(args):
     from dataclasses import replace
     from bearing_twin.analysis.detector import DetectorSettings
     from bearing_twin.io.recordings import load_signal
     from bearing_twin.analysis.screening import diagnose_screened, unclear_result
-    from bearing_twin.model.bearing_geometry import BearingGeometry, bearing_by_designation, parse_geometry
 
     rec = load_signal(args.input, channel=args.channel, fs=args.fs, rpm=args.rpm, recover=args.recover)
-    if args.geometry:
-        geometry = parse_geometry(args.geometry)
-    elif args.bearing:
-        geometry = bearing_by_designation(args.bearing)
-    elif isinstance(rec.source.get('bearing'), dict):
-        # a twin's bag or .npz says which bearing it simulated
-        fields = {k: v for k, v in rec.source['bearing'].items() if k in BearingGeometry.__dataclass_fields__}
-        geometry = BearingGeometry(**fields)
-    else:
-        geometry = bearing_by_designation('6205')
+    geometry = _geometry(args, rec)
     if rec.shaft_hz is None and rec.speed_rad_s is None:
         raise UserError(f'{args.input}: the file has no shaft speed; give --rpm')
     settings = DetectorSettings()
@@ -62,7 +66,13 @@ def run(args):
     out['bearing'] = geometry.name
     if args.json:
         print(json.dumps(out))
-        return 0
+    else:
+        _print_text(rec, d, plaus, out, geometry, settings)
+    return 0
+
+
+def _print_text(rec, d, plaus, out, geometry, settings):
+    """The diagnosis as lines for a reader: source, verdict, band, the three families, ISO zone."""
     shaft = f'shaft {d.shaft_hz * 60:.0f} rpm, ' if d is not None else ''
     print(f'{rec.source["file"]}: channel {rec.source["channel"]}, {rec.fs_hz:g} Hz, '
           f'{rec.source["duration_s"]:.2f} s, {shaft}bearing {geometry.name}')
@@ -72,7 +82,7 @@ def run(args):
         print(f'implausible samples: {plaus.describe()}')
     if d is None:
         print('verdict: unclear (confidence 0.00): the clean part is too short to diagnose')
-        return 0
+        return
     ff = out['fault_frequencies_hz']
     sp = out['shaft_speed']
     if sp and sp['refined']:
@@ -96,4 +106,3 @@ def run(args):
         print(f'  {line}')
     print(f'velocity RMS 10-1000 Hz: {d.velocity_rms_mm_s:.2f} mm/s, ISO 20816-3 zone {d.iso_zone} '
           f'({settings.machine_group})')
-    return 0

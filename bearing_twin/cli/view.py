@@ -21,8 +21,8 @@ def add_arguments(p):
                    'only acceleration field)')
     p.add_argument('--rpm', type=float, default=None, help='shaft speed (rpm) for the analysis where the bag '
                    'has no motor/speed')
-    p.add_argument('--recover', action='store_true', help='read the valid chunks of a damaged or truncated bag '
-                   '(what was dropped is noted)')
+    p.add_argument('--recover', action='store_true', help='read the valid chunks of a damaged or truncated '
+                   'bag (what was dropped is noted)')
     p.add_argument('--json', action='store_true', help='print the summary as one JSON object')
 
 

@@ -76,7 +76,7 @@ def check_mat(path):
         data = f.read()
     if len(data) < HEADER_BYTES or data[:4] == b'\x00\x00\x00\x00' or data[:8] == b'\x89HDF\r\n\x1a\n':
         return          # v4 (or not a .mat at all): scipy's pure-Python paths report it
-    version, endian = data[124:126], data[126:128]
+    endian = data[126:128]
     if endian not in (b'IM', b'MI'):
         return          # not v5: scipy says what it is
     order = '<' if endian == b'IM' else '>'

@@ -76,7 +76,8 @@ def analyse_blocks(blocks, speeds, geom, bearing_name, status_name='/bearing', h
 
 def _implausible(stamp_ns, status_name, bad):
     check, what = bad
-    return Result(stamp_ns, Status(WARN, status_name, f'implausible input ({check}: {what}); no verdict from it',
+    return Result(stamp_ns, Status(WARN, status_name,
+                                   f'implausible input ({check}: {what}); no verdict from it',
                                    {'plausibility_check': check, 'plausibility': what}))
 
 
