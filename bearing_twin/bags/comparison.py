@@ -5,7 +5,10 @@ bearing geometry). Reported per signal: verdict, RMS, kurtosis (Pearson, 3 for a
 and the fault lines its squared-envelope spectrum shows (fundamental >= the detector's line_db over the
 local floor); across the two: how far the found line frequencies agree (%), and the similarity of the
 two envelope spectra (cosine similarity of the amplitude spectra resampled to a common grid from
-1 Hz to the lower of the two maximum frequencies; 1 = same shape, scale does not matter).
+1 Hz to the lower of the two maximum frequencies; 1 = same shape, scale does not matter), and at the top
+level the figures of calibration.features.comparison_figures: RMS difference (dB), kurtosis and crest
+factor of both, 1/3-octave band levels from 100 Hz to 0.4 fs and the fraction within +-3 dB, each fault
+family's envelope-spectrum line height over its floor and their difference (dB).
 """
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,6 +18,7 @@ import numpy as np
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.indicators import FAULT_TYPES
+from bearing_twin.calibration.features import comparison_figures, spectrum_similarity, statistics
 from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag, read_vibration
 from bearing_twin.errors import UserError
 from bearing_twin.ros.topics import TOPICS
@@ -22,6 +26,9 @@ from bearing_twin.ros.topics import TOPICS
 CONSTANT_SPEED_FRACTION = 0.01   # recorded speed within +-1 %: drive the twin at a constant set-point
 DRIVE_CHUNK_S = 0.1
 TWIN_METADATA = 'bearing_twin_twin'
+TOP_LEVEL_FIGURES = ('rms_db_difference', 'kurtosis_recorded', 'kurtosis_twin', 'crest_factor_recorded',
+                     'crest_factor_twin', 'band_levels_within_3db_fraction', 'fault_line_db_recorded',
+                     'fault_line_db_twin', 'fault_line_db_difference', 'verdict_recorded', 'verdict_twin')
 
 
 @dataclass
@@ -31,26 +38,6 @@ class Side:
     fs_hz: float
     shaft_hz: float
     diagnosis: object
-
-
-def statistics(x) -> dict:
-    x = np.asarray(x, dtype=float)
-    xc = x - x.mean()
-    rms = float(np.sqrt(np.mean(xc ** 2)))
-    kurt = float(np.mean(xc ** 4) / rms ** 4) if rms > 0 else float('nan')
-    crest = float(np.max(np.abs(xc)) / rms) if rms > 0 else float('nan')
-    return {'rms_m_s2': rms, 'kurtosis': kurt, 'crest_factor': crest}
-
-
-def spectrum_similarity(f1, a1, f2, a2) -> float:
-    top = min(f1[-1], f2[-1])
-    df = max(f1[1] - f1[0], f2[1] - f2[0])
-    grid = np.arange(1.0, top, df)
-    if grid.size < 8:
-        return float('nan')
-    u, v = np.interp(grid, f1, a1), np.interp(grid, f2, a2)
-    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-    return float(u @ v / (nu * nv)) if nu > 0 and nv > 0 else float('nan')
 
 
 def lines_shown(diag, settings) -> dict:
@@ -159,6 +146,9 @@ def compare(recorded_path, cfg, out_dir=None, settings=DetectorSettings(), max_d
         'verdicts_agree': r.diagnosis.verdict == t.diagnosis.verdict,
         'envelope_spectrum_similarity': spectrum_similarity(*r.diagnosis.spectrum, *t.diagnosis.spectrum),
     }
+    figs = comparison_figures(r.signal, r.fs_hz, r.diagnosis, t.signal, t.fs_hz, t.diagnosis)
+    result.update({k: figs[k] for k in TOP_LEVEL_FIGURES})
+    result['band_levels'] = figs['bands']
     if out_dir is not None:
         from bearing_twin.bags.compare_report import write_report
         result['files'] = write_report(Path(out_dir), result, sides)

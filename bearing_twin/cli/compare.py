@@ -38,6 +38,10 @@ def run(args) -> int:
     diff = res['line_frequency_difference_percent']
     print('line agreement: ' + (', '.join(f'{k} {v:.2f} %' for k, v in diff.items()) or 'no common line')
           + f'; envelope-spectrum similarity {res["envelope_spectrum_similarity"]:.3f}')
+    lines = ', '.join(f'{k} {v:+.1f} dB' for k, v in res['fault_line_db_difference'].items())
+    print(f'RMS {res["rms_db_difference"]:+.2f} dB; 1/3-octave bands within 3 dB '
+          f'{res["band_levels_within_3db_fraction"] * 100:.0f} %; line heights (twin - recorded) {lines}; '
+          f'verdicts ' + ('agree' if res['verdicts_agree'] else 'differ'))
     if 'files' in res:
         print('report: ' + res['files'][0])
     return 0

@@ -21,6 +21,7 @@ SUBCOMMANDS = {
     'bench-realtime': 'bench_realtime',
     'import': 'import_',
     'compare': 'compare',
+    'calibrate': 'calibrate',
     'bench-bags': 'bench_bags',
     'view': 'view',
     'bench-rerun': 'bench_rerun',

@@ -15,12 +15,13 @@ from bearing_twin.errors import UserError
 from bearing_twin.model.bearing_geometry import BearingGeometry
 from bearing_twin.model.faults import Fault
 from bearing_twin.model.params import MotorParams, SensorParams, StructureParams
+from bearing_twin.model.transmission import BackgroundParams, PathParams
 from bearing_twin.model.validation import check_int, check_number
 from bearing_twin.resources import config_dir, load_param_set, load_yaml
 
 RPM = 2 * math.pi / 60
 TOP_KEYS = {'description', 'base', 'motor', 'bearing', 'structure', 'sensor', 'operating', 'faults',
-            'simulation'}
+            'simulation', 'path', 'background'}
 OPERATING = {'speed_setpoint_rpm': 1500.0, 'load_torque_n_m': 0.0, 'initial_speed_rpm': 'steady',
              'external_load_x_n': 0.0, 'external_load_y_n': 0.0}
 SIMULATION = {'sample_rate_hz': 50000.0, 'bearing_substeps': 4, 'seed': 0, 'friction_coefficient': 0.001,
@@ -47,6 +48,8 @@ class TwinConfig:
     friction_radius_m: float
     slip_rad: float
     data: dict
+    path: PathParams = None                # transmission path to the sensor (model/transmission.py)
+    background: BackgroundParams = None    # the machine's own vibration, added at the sensor
 
 
 def scenario_names():
@@ -204,11 +207,18 @@ def resolve(raw) -> TwinConfig:
     else:
         r_fric = check_number('simulation.friction_radius', sim['friction_radius'], 0, 1)
     slip = check_number('simulation.slip_rad', sim['slip_rad'], 0, 0.1)
+    path = PathParams.from_config(raw.get('path'))
+    background = BackgroundParams.from_config(raw.get('background'))
+    if path is not None:
+        resolved['path'] = path.to_config()
+    if background is not None:
+        resolved['background'] = background.to_config()
     return TwinConfig(motor=motor, geometry=geometry, structure=structure, sensor=sensor, faults=faults,
                       speed_setpoint_rad_s=setpoint * RPM, load_torque_n_m=load,
                       initial_speed_rad_s=init_rad, external_load_n=fext, sample_rate_hz=fs,
                       bearing_substeps=nsub, seed=seed, friction_coefficient=mu,
-                      friction_radius_m=r_fric, slip_rad=slip, data=resolved)
+                      friction_radius_m=r_fric, slip_rad=slip, data=resolved, path=path,
+                      background=background)
 
 
 _DEFAULT_SETS = {'motor': '0p37kw_4pole', 'bearing': '6203_paper', 'structure': 'sawalhi_randall_2008',

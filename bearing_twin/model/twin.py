@@ -15,6 +15,7 @@ from bearing_twin.model import kernels as K
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from bearing_twin.model.faults import LOCATIONS, SHAPES, Fault
 from bearing_twin.model.motor import abc_currents, dq_steady_state, steady_speed
+from bearing_twin.model.transmission import SensorPath
 from bearing_twin.model.validation import check_number
 
 GRAVITY_M_S2 = 9.80665
@@ -164,6 +165,7 @@ class Twin:
         self.numerical_resets = 0
         self._state = self._initial_state(config)
         self._good_state = self._state.copy()
+        self._sensor_path = SensorPath.from_config(config, self._seed)
 
     # ---- set-up -----------------------------------------------------------------------------------
     def _initial_state(self, cfg):
@@ -253,9 +255,10 @@ class Twin:
 
     def _named(self, out, n):
         t = (self._sample + 1 + np.arange(n)) / self._prm[K.P_FS]
+        sample0 = self._sample
         self._sample += n
         ia, ib, ic = abc_currents(out[:, 8], out[:, 9], out[:, 10])
-        return {
+        sig = {
             't': t, 'accel_x': out[:, 0].copy(), 'accel_y': out[:, 1].copy(),
             'disp_x': out[:, 2].copy(), 'disp_y': out[:, 3].copy(), 'speed': out[:, 4].copy(),
             'speed_setpoint': np.full(n, self._setpoint), 'torque_em': out[:, 5].copy(),
@@ -264,6 +267,7 @@ class Twin:
             'power_in': out[:, 11].copy(), 'power_out': out[:, 12].copy(),
             'accel_raw_y': out[:, 13].copy(), 'supply_hz': out[:, 14].copy(),
         }
+        return self._sensor_path.apply(sig, sample0) if self._sensor_path else sig
 
     # ---- read-only views --------------------------------------------------------------------------------
     @property

@@ -1,0 +1,1 @@
+"""Fitting the twin to recordings of its machine (numpy/scipy only)."""

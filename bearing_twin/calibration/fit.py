@@ -1,0 +1,421 @@
+"""Fitting the twin to recordings of its machine.
+
+The bearing's own response is simulated at the recording's speed (a few times, for the fault's size and
+shape); the linear parts between the bearing and the sensor are fitted to the recording's spectra by
+filtering that response, not by re-simulating:
+
+1. each record is read (analysis.loaders) and diagnosed (analysis.detector.diagnose, the entry
+   ``analyze`` uses): a record the analysis calls healthy is the healthy reference, any other is
+   faulty, of the type given (``--fault``) or of the analysis' verdict;
+2. background (background.py) from the healthy record: shaft and supply lines, broadband bands;
+3. for a faulty record, over a grid of fault shapes and sizes: simulate the twin's ring acceleration,
+   fit the path (path.py) to the record's PSD, add the background, and score how the result looks
+   like the record (kurtosis, crest factor, fault-line height, envelope-spectrum similarity, residual);
+   the best shape's size is refined by a bounded scalar minimisation (scipy.optimize.minimize_scalar);
+4. the background's broadband part is refitted to what the healthy record shows beyond the healthy
+   twin seen through the fitted path, and the path refitted with it.
+
+Everything is seeded (the twin's seed 0), so the same records give the same configuration.
+"""
+from dataclasses import dataclass, field
+from fractions import Fraction
+import math
+import time
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+from scipy.signal import resample_poly
+
+from bearing_twin.analysis.detector import DetectorSettings, diagnose
+from bearing_twin.analysis.loaders import load_signal
+from bearing_twin.calibration import features as F
+from bearing_twin.calibration.background import background_psd, fit_background, fit_bands
+from bearing_twin.calibration.path import fit_path
+from bearing_twin.errors import UserError
+from bearing_twin.model.bearing_geometry import bearing_by_designation
+from bearing_twin.model.faults import LOCATIONS, SHAPES
+from bearing_twin.model.transmission import BackgroundParams, PathParams, SensorPath
+
+MAX_FIT_S = 10.0
+SEARCH_S = 4.0                   # the shape/size search runs on this much; the final fit on MAX_FIT_S
+PATH_RESOLUTION_HZ = 5.0
+MIN_RECORD_S = 1.0
+BEARING_STEP_S = 5e-6            # the twin's bearing step, as its default at 50 kHz
+SIZE_GRID = 6
+SIZE_LOWEST_M = 0.05e-3
+SIZE_TOP_FRACTION = 0.9          # of the rolling element's diameter
+HEALTHY_VERDICT = 'healthy'
+FAULT_ALIASES = {'outer': 'outer_race', 'or': 'outer_race', 'inner': 'inner_race', 'ir': 'inner_race',
+                 'ball': 'rolling_element', 'b': 'rolling_element', 'rolling_element': 'rolling_element',
+                 'outer_race': 'outer_race', 'inner_race': 'inner_race'}
+LOAD_ZONE_CLOCK = 6.0            # gravity loads the bottom of the bearing
+# how much each mismatch weighs in the choice of the fault's size and shape (1 = at its target bound)
+KURTOSIS_TOL, CREST_TOL, LINE_TOL_DB, SIMILARITY_TOL, RESIDUAL_TOL_DB = 0.2, 0.2, 3.0, 0.2, 3.0
+
+
+@dataclass
+class Record:
+    file: str
+    signal: np.ndarray
+    fs_hz: float
+    shaft_hz: float
+    verdict: str
+    role: str                       # 'healthy' or 'faulty'
+    fault_type: str = None
+    diagnosis: object = None
+
+
+@dataclass
+class Calibration:
+    data: dict                      # the twin configuration (plain data)
+    records: list
+    parameters: dict                # name -> value
+    uncertainty: dict               # name -> +- factor (1 sigma)
+    residual_db: float
+    figures: dict                   # the calibrated twin against the faulty (else healthy) record
+    warnings: list = field(default_factory=list)
+    seconds: float = 0.0
+    spectra: dict = field(default_factory=dict)
+
+
+def parse_fault(text):
+    """'outer_race@6:00' -> ('outer_race', angle_deg); clock hours count from 12 at the top, clockwise
+    seen from the motor's drive end, so 3:00 is +x (0 deg) and 6:00 is -y (270 deg)."""
+    if text is None:
+        return None
+    kind, _, clock = text.partition('@')
+    loc = FAULT_ALIASES.get(kind.strip().lower())
+    if loc is None:
+        raise UserError(f'--fault {text!r}: unknown fault type {kind!r} (known: {", ".join(LOCATIONS)})')
+    hours = LOAD_ZONE_CLOCK
+    if clock:
+        h, _, m = clock.partition(':')
+        try:
+            hours = float(h) + (float(m) / 60 if m else 0.0)
+        except ValueError:
+            raise UserError(f'--fault {text!r}: the position must be a clock time such as 6:00') from None
+        if not 0 <= hours <= 12:
+            raise UserError(f'--fault {text!r}: the clock time must lie between 0:00 and 12:00')
+    return loc, clock_to_angle_deg(hours)
+
+
+def clock_to_angle_deg(hours):
+    return (90.0 - 30.0 * hours) % 360.0
+
+
+def load_records(paths, geometry, channel=None, fs=None, rpm=None, fault=None, settings=DetectorSettings()):
+    out = []
+    for p in paths:
+        rec = load_signal(p, channel=channel, fs=fs, rpm=rpm)
+        shaft = rec.shaft_hz
+        if shaft is None and rec.speed_rad_s is not None:
+            shaft = float(np.mean(rec.speed_rad_s)) / (2 * math.pi)
+        if not shaft:
+            raise UserError(f'{p}: the file has no shaft speed; give --rpm')
+        dur = rec.signal.size / rec.fs_hz
+        if dur < MIN_RECORD_S:
+            raise UserError(f'{p}: {dur:.2f} s is too short: the fit needs at least {MIN_RECORD_S:g} s')
+        try:
+            d = diagnose(rec.signal, rec.fs_hz, shaft, geometry, settings, speed_signal=rec.speed_rad_s)
+        except ValueError as exc:
+            raise UserError(f'{p}: {exc}') from None
+        role = 'healthy' if d.verdict == HEALTHY_VERDICT else 'faulty'
+        ftype = None
+        if role == 'faulty':
+            ftype = fault[0] if fault else d.verdict
+            if ftype not in LOCATIONS:
+                raise UserError(f'{p}: the analysis cannot tell the fault ({d.verdict}); give --fault TYPE')
+        out.append(Record(str(p), rec.signal, float(rec.fs_hz), float(d.shaft_hz), d.verdict, role, ftype, d))
+    healthy = [r for r in out if r.role == 'healthy']
+    faulty = [r for r in out if r.role == 'faulty']
+    if fault and not faulty:
+        raise UserError(f'--fault {fault[0]} given, but the analysis finds no fault lines in '
+                        + ', '.join(r.file for r in out) + ' (healthy): a healthy record cannot calibrate a fault')
+    if len(healthy) > 1:
+        raise UserError('more than one healthy record (' + ', '.join(r.file for r in healthy)
+                        + '): give one healthy reference')
+    if len(faulty) > 1:
+        raise UserError('more than one faulty record (' + ', '.join(r.file for r in faulty)
+                        + '): calibrate on one faulty record (and one healthy one)')
+    return out
+
+
+def _resampled(x, fs_from, fs_to):
+    if fs_from == fs_to:
+        return x
+    r = Fraction(fs_to / fs_from).limit_denominator(1000)
+    return resample_poly(x, r.numerator, r.denominator)
+
+
+def twin_data(bearing, shaft_hz, fs_hz, fault=None):
+    """The twin at the recording's speed and rate, the sensor reduced to its anti-alias filter (noise
+    and lines come from the fitted background)."""
+    return {
+        'description': '',
+        'bearing': str(bearing),
+        'sensor': {'set': 'industrial_iepe', 'noise_density_m_s2_per_sqrt_hz': 0.0, 'unbalance_m_s2': 0.0,
+                   'electrical_m_s2': 0.0},
+        'operating': {'speed_setpoint_rpm': round(shaft_hz * 60.0, 3), 'load_torque_n_m': 0.0},
+        'faults': [fault] if fault else [],
+        'simulation': {'sample_rate_hz': float(fs_hz),
+                       'bearing_substeps': max(1, math.ceil(1.0 / (fs_hz * BEARING_STEP_S))), 'seed': 0},
+    }
+
+
+def simulate(data, duration_s):
+    from bearing_twin.model.config import load_config
+    from bearing_twin.model.twin import Twin
+    cfg = load_config(data=data)
+    out = Twin(cfg).advance(int(round(duration_s * cfg.sample_rate_hz)))
+    return {k: out[k] for k in ('accel_x', 'accel_y', 'speed', 'supply_hz')}
+
+
+def synthesize(sim, path, background, fs_hz, seed=0):
+    """What the calibrated twin outputs for this simulation (the twin's own post-sensor code)."""
+    sig = {k: v.copy() for k, v in sim.items()}
+    return SensorPath(path, background, fs_hz, seed).apply(sig, 0)['accel_y']
+
+
+def _line_psd(background, f, shaft_hz, supply_hz):
+    """The background lines as PSD on the grid f (each line's power in its bin)."""
+    p = np.zeros_like(f)
+    df = f[1] - f[0]
+    for lines, f0 in ((background.shaft_lines_m_s2, shaft_hz), (background.supply_lines_m_s2, supply_hz)):
+        for k, a in enumerate(lines, 1):
+            i = int(round(k * f0 / df))
+            if a > 0 and i < f.size:
+                p[i] += a * a / 2 / df
+    return p
+
+
+class _Target:
+    """One faulty record and what a candidate twin has to look like."""
+
+    def __init__(self, rec, geometry, background, settings, duration_s=MAX_FIT_S):
+        self.rec, self.geometry, self.bg, self.settings = rec, geometry, background, settings
+        self.fs = rec.fs_hz
+        self.duration = min(rec.signal.size / self.fs, duration_s)
+        self.x = rec.signal[:int(round(self.duration * self.fs))]
+        self.diagnosis = rec.diagnosis if self.duration * self.fs >= rec.signal.size else \
+            diagnose(self.x, self.fs, rec.shaft_hz, geometry, settings)
+        self.f, self.p = F.psd(self.x, self.fs, resolution_hz=PATH_RESOLUTION_HZ)
+        ff = rec.diagnosis.fault_frequencies_hz
+        self.line_spacing = float(ff[{'outer_race': 'bpfo', 'inner_race': 'bpfi'}.get(rec.fault_type, 'bsf')])
+        if rec.fault_type == 'rolling_element':
+            self.line_spacing *= 2
+        self.stats = F.statistics(self.x)
+
+    def bg_psd(self, shaft_hz, supply_hz):
+        return background_psd(self.bg, self.f, self.fs) + _line_psd(self.bg, self.f, shaft_hz, supply_hz)
+
+    def evaluate(self, sim, background=None):
+        bg = self.bg if background is None else background
+        f, pa = F.psd(sim['accel_y'], self.fs, resolution_hz=PATH_RESOLUTION_HZ)
+        shaft, supply = float(np.mean(sim['speed'])) / (2 * math.pi), float(np.mean(sim['supply_hz']))
+        p_bg = background_psd(bg, f, self.fs) + _line_psd(bg, f, shaft, supply)
+        bg_var = float(np.sum(background_psd(bg, f, self.fs)) * (f[1] - f[0]))
+        pf = fit_path(f, self.p, pa, p_bg, self.fs, min_bin_hz=2 * self.line_spacing,
+                      kurtosis=(sim['accel_y'], self.stats['kurtosis'], bg_var))
+        bg = _fill_background(f, self.p, pa, pf.path, bg, self.fs)
+        y = synthesize(sim, pf.path, bg, self.fs)
+        fig = figures(self.x, self.fs, self.diagnosis, y, self.fs, shaft, self.geometry, self.settings)
+        fam = self.rec.fault_type
+        line = fig['fault_line_db_difference'].get(fam, float('nan'))
+        terms = [math.log(fig['kurtosis_twin'] / fig['kurtosis_recorded']) / math.log(1 + KURTOSIS_TOL),
+                 math.log(fig['crest_factor_twin'] / fig['crest_factor_recorded']) / math.log(1 + CREST_TOL),
+                 (line / LINE_TOL_DB) if math.isfinite(line) else 3.0,
+                 (1 - fig['envelope_spectrum_similarity']) / SIMILARITY_TOL,
+                 pf.residual_db / RESIDUAL_TOL_DB]
+        return float(sum(t * t for t in terms)), pf, fig, y, bg
+
+
+def _fill_background(f, p_rec, p_twin, path, bg, fs):
+    """Broadband bands raised where the faulty record holds more than the twin through the path and the
+    healthy background make: the spall's random part, which the twin's regular impacts do not produce
+    (the bands are never lowered below the healthy record's)."""
+    from bearing_twin.model.transmission import path_response
+    if not bg.band_centres_hz:
+        return bg
+    modelled = np.abs(path_response(path, f, fs)) ** 2 * p_twin + background_psd(bg, f, fs)
+    excess = np.maximum(p_rec - modelled, 0.0)
+    centres, rms = fit_bands(f, np.maximum(excess, 1e-12), fs, list(bg.band_centres_hz))
+    total = np.sqrt(np.asarray(bg.band_rms_m_s2) ** 2 + rms ** 2)
+    return BackgroundParams(shaft_lines_m_s2=bg.shaft_lines_m_s2, supply_lines_m_s2=bg.supply_lines_m_s2,
+                            band_centres_hz=bg.band_centres_hz, band_rms_m_s2=tuple(float(r) for r in total))
+
+
+def figures(x_rec, fs_rec, diag_rec, y_twin, fs_twin, shaft_twin_hz, geometry, settings=DetectorSettings()):
+    """The recorded-against-twin figures (compare reports the same keys)."""
+    try:
+        dt = diagnose(y_twin, fs_twin, shaft_twin_hz, geometry, settings)
+    except ValueError as exc:
+        raise UserError(f'twin signal: {exc}') from None
+    return {**F.comparison_figures(x_rec, fs_rec, diag_rec, y_twin, fs_twin, dt), 'diagnosis_twin': dt}
+
+
+def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progress=None,
+              settings=DetectorSettings()) -> Calibration:
+    t0 = time.perf_counter()
+    tick = progress or (lambda n=1, what='': None)
+    geometry = bearing_by_designation(bearing)
+    fault_spec = parse_fault(fault)
+    records = load_records(paths, geometry, channel, fs, rpm, fault_spec, settings)
+    tick(1, 'records read')
+    healthy = next((r for r in records if r.role == 'healthy'), None)
+    faulty = next((r for r in records if r.role == 'faulty'), None)
+    main = faulty or healthy
+    fs_out = main.fs_hz
+    warnings = []
+    h_sig = _resampled(healthy.signal, healthy.fs_hz, fs_out) if healthy else None
+    h_dur = min(h_sig.size / fs_out, MAX_FIT_S) if healthy else 0.0
+    if healthy is not None:
+        h_sig = h_sig[:int(round(h_dur * fs_out))]
+    supply_hz = lambda shaft: _supply_hz(shaft)   # noqa: E731
+    if healthy is not None:
+        bg = fit_background(h_sig, fs_out, healthy.shaft_hz, supply_hz(healthy.shaft_hz))
+    else:
+        bg = fit_background(faulty.signal, fs_out, faulty.shaft_hz, supply_hz(faulty.shaft_hz), broadband=False)
+        warnings.append('no healthy record: the broadband background is not fitted (lines only)')
+    tick(1, 'background')
+    params, unc = {}, {}
+    if faulty is None:
+        data, path, figs, resid, spectra = _healthy_only(healthy, h_sig, bg, bearing, geometry, settings, tick)
+    else:
+        data, path, bg, figs, resid, spectra, fparams, funcs = _fit_fault(
+            faulty, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings)
+        params.update(fparams)
+        unc.update(funcs)
+    data['path'] = path.path.to_config() if hasattr(path, 'path') else path.to_config()
+    data['background'] = bg.to_config()
+    if hasattr(path, 'uncertainty'):
+        unc.update(path.uncertainty)
+    pp = path.path if hasattr(path, 'path') else path
+    params['path.direct_gain'] = pp.direct_gain
+    for m in pp.modes:
+        for k in ('frequency_hz', 'damping_ratio', 'gain'):
+            params[f'path.mode@{m.frequency_hz:.0f}Hz.{k}'] = getattr(m, k)
+    params['background.rms_m_s2'] = float(math.sqrt(sum(r * r for r in bg.band_rms_m_s2)
+                                                    + sum(a * a / 2 for a in bg.shaft_lines_m_s2 + bg.supply_lines_m_s2)))
+    warnings += _quality_warnings(figs, resid, faulty is not None)
+    data['description'] = ('calibrated on ' + ', '.join(_name(r.file) for r in records)
+                           + f' (bearing {bearing}, {main.shaft_hz * 60:.0f} rpm, {fs_out:g} Hz)')
+    return Calibration(data=data, records=[{'file': r.file, 'role': r.role, 'verdict': r.verdict,
+                                            'fault': r.fault_type, 'fs_hz': r.fs_hz,
+                                            'shaft_rpm': r.shaft_hz * 60} for r in records],
+                       parameters=params, uncertainty=unc, residual_db=resid,
+                       figures={k: v for k, v in figs.items() if k not in ('diagnosis_twin',)},
+                       warnings=warnings, seconds=time.perf_counter() - t0, spectra=spectra)
+
+
+def _name(p):
+    from pathlib import Path
+    return Path(p).name
+
+
+def _supply_hz(shaft_hz, pole_pairs=None):
+    """The twin's supply frequency at a set-point equal to this shaft speed (its motor's pole pairs)."""
+    from bearing_twin.model.config import load_config
+    pp = pole_pairs or load_config(data={'faults': []}).motor.pole_pairs
+    return pp * shaft_hz
+
+
+def _healthy_only(rec, h_sig, bg, bearing, geometry, settings, tick):
+    """No fault to see the path by: the path is left flat (gain 1) and the broadband background is what
+    the record shows beyond the healthy twin."""
+    data = twin_data(bearing, rec.shaft_hz, rec.fs_hz)
+    dur = h_sig.size / rec.fs_hz
+    sim = simulate(data, dur)
+    tick(1, 'healthy twin')
+    path = PathParams(direct_gain=1.0, modes=())
+    bg = _background_beyond_twin(h_sig, rec.fs_hz, sim, path, bg)
+    y = synthesize(sim, path, bg, rec.fs_hz)
+    shaft = float(np.mean(sim['speed'])) / (2 * math.pi)
+    figs = figures(h_sig, rec.fs_hz, rec.diagnosis, y, rec.fs_hz, shaft, geometry, settings)
+    tick(1, 'figures')
+    f, ph = F.psd(h_sig, rec.fs_hz)
+    _, py = F.psd(y, rec.fs_hz)
+    sel = (f >= 100) & (f <= 0.4 * rec.fs_hz)
+    resid = float(np.sqrt(np.mean((10 * np.log10(py[sel] / ph[sel])) ** 2)))
+    return data, path, figs, resid, {'f': f, 'recorded': ph, 'twin': py}
+
+
+def _background_beyond_twin(h_sig, fs, sim_healthy, path, bg):
+    """Refit the broadband bands to the healthy record's PSD less the healthy twin through the path
+    (kept above a tenth of the record, so that the background never vanishes)."""
+    f, ph = F.psd(h_sig, fs)
+    from bearing_twin.model.transmission import path_response
+    _, pa = F.psd(sim_healthy['accel_y'], fs)
+    twin_part = np.abs(path_response(path, f, fs)) ** 2 * pa
+    from bearing_twin.calibration.background import _lines_removed
+    lines = [k * sim_shaft for sim_shaft in [float(np.mean(sim_healthy['speed'])) / (2 * math.pi)]
+             for k in range(1, 11)]
+    target = _lines_removed(f, np.maximum(ph - twin_part, 0.1 * ph), lines)
+    centres, rms = fit_bands(f, target, fs, list(bg.band_centres_hz) or None)
+    return BackgroundParams(shaft_lines_m_s2=bg.shaft_lines_m_s2, supply_lines_m_s2=bg.supply_lines_m_s2,
+                            band_centres_hz=tuple(float(round(c, 3)) for c in centres),
+                            band_rms_m_s2=tuple(float(r) for r in rms))
+
+
+def _fault_entry(loc, shape, length_m, angle_deg):
+    return {'location': loc, 'shape': shape, 'length_mm': round(length_m * 1e3, 5), 'angle_deg': angle_deg}
+
+
+def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings):
+    loc = rec.fault_type
+    angle = fault_spec[1] if fault_spec else clock_to_angle_deg(LOAD_ZONE_CLOCK)
+    target = _Target(rec, geometry, bg, settings)
+    lo, hi = SIZE_LOWEST_M, SIZE_TOP_FRACTION * geometry.element_diameter_m
+    grid = np.geomspace(lo, hi, SIZE_GRID)
+    cache = {}
+
+    search = _Target(rec, geometry, bg, settings, SEARCH_S)
+
+    def score(shape, length, tgt=search):
+        key = (shape, round(float(length), 9), tgt is search)
+        if key not in cache:
+            data = twin_data(bearing, rec.shaft_hz, rec.fs_hz, _fault_entry(loc, shape, length, angle))
+            sim = simulate(data, tgt.duration)
+            cache[key] = (tgt.evaluate(sim), data, sim)
+            tick(1, f'{shape} {length * 1e3:.3f} mm')
+        return cache[key]
+
+    results = {(s, L): score(s, L)[0][0] for s in SHAPES for L in grid}
+    shape, length = min(results, key=results.get)
+    i = int(np.flatnonzero(grid == length)[0])
+    a, b = math.log(grid[max(0, i - 1)]), math.log(grid[min(grid.size - 1, i + 1)])
+    opt = minimize_scalar(lambda u: score(shape, math.exp(u))[0][0], bounds=(a, b), method='bounded',
+                          options={'xatol': 0.05, 'maxiter': 6})
+    length = math.exp(opt.x) if opt.fun < results[(shape, length)] else length
+    if length <= lo * 1.05 or length >= hi / 1.05:
+        raise UserError(f'{_name(rec.file)}: the {loc} spall size hit its bound ({length * 1e3:.3f} mm; '
+                        f'allowed {lo * 1e3:g}-{hi * 1e3:.3g} mm): the record does not look like such a spall '
+                        'of this bearing')
+    (j, pf, fig, y, bg), data, sim = score(shape, length, target)
+    # size uncertainty: where the score rises by 1 (one target tolerance) from its minimum, on the
+    # evaluated sizes of this shape
+    sizes = sorted((L, v[0][0]) for (s, L, srch), v in cache.items() if s == shape and srch)
+    j_min = min(v for _, v in sizes)
+    ok = [L for L, v in sizes if v <= j_min + 1.0]
+    size_factor = math.sqrt(max(ok) / min(ok)) if ok else float('nan')
+    spectra = {'bins_hz': pf.bins_hz, 'recorded_db': pf.recorded_db, 'model_db': pf.model_db}
+    params = {f'faults.0.length_mm': length * 1e3, 'faults.0.shape': shape, 'faults.0.angle_deg': angle,
+              'fault_score': j}
+    unc = {'faults.0.length_mm': size_factor}
+    return data, pf, bg, fig, pf.residual_db, spectra, params, unc
+
+
+def _quality_warnings(fig, resid, faulty):
+    w = []
+    if resid > RESIDUAL_TOL_DB:
+        w.append(f'spectral residual {resid:.1f} dB RMS over the fitted bins: the fit is poor')
+    if abs(fig['rms_db_difference']) > 1.0:
+        w.append(f'RMS differs by {fig["rms_db_difference"]:+.1f} dB')
+    if faulty and abs(fig['kurtosis_twin'] / fig['kurtosis_recorded'] - 1) > KURTOSIS_TOL:
+        w.append(f'kurtosis {fig["kurtosis_twin"]:.1f} against {fig["kurtosis_recorded"]:.1f} recorded')
+    if fig['band_levels_within_3db_fraction'] < 0.8:
+        w.append(f'{fig["band_levels_within_3db_fraction"] * 100:.0f} % of the 1/3-octave bands within 3 dB')
+    if faulty and fig['envelope_spectrum_similarity'] < 0.8:
+        w.append(f'envelope-spectrum similarity {fig["envelope_spectrum_similarity"]:.2f}')
+    if not fig['verdicts_agree']:
+        w.append(f'verdicts differ: recorded {fig["verdict_recorded"]}, twin {fig["verdict_twin"]}')
+    return w

@@ -1,0 +1,238 @@
+"""What lies between the bearing's outer ring and the accelerometer of a real machine, applied to the
+twin's sensor output: the transmission path and the machine's own background vibration.
+
+path (configuration section ``path``): the housing, the frame and the sensor mounting as a sum of
+structural modes in parallel with a flat part,
+    H(f) = direct_gain + sum_k gain_k * R_k(f),
+R_k a second-order resonance of unit peak gain at frequency_hz_k with damping_ratio_k (the digital
+band-pass of scipy.signal.iirpeak with Q = 1 / (2 damping_ratio), exact at the peak). Applied to the
+ring acceleration after the sensor's anti-alias filter, before the background is added.
+
+background (section ``background``): the machine's vibration that does not come from this bearing,
+added after the path: lines at multiples of the shaft speed (unbalance, misalignment) and of the supply
+frequency (electrical), amplitudes in m/s^2 (peak), and broadband noise as a sum of band-limited noises,
+one per band centre, each with its RMS (m/s^2). The band noises are independent Gaussian sequences drawn
+by counter-based hashing of (seed, band, sample index), so the output does not depend on chunking.
+
+Without these sections the twin's output is what the sensor section alone makes of the ring.
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy.signal import freqz, iirpeak, lfilter
+
+from bearing_twin.errors import UserError
+from bearing_twin.model.validation import check_number
+
+BAND_Q = 4.32          # a 1/3-octave band: centre / width = 1 / (2^(1/6) - 2^(-1/6))
+MAX_MODES = 12
+MAX_LINES = 20
+MAX_BANDS = 40
+_NOISE_STREAM = 0x5EED
+
+
+@dataclass(frozen=True)
+class Mode:
+    frequency_hz: float
+    damping_ratio: float
+    gain: float
+
+
+@dataclass(frozen=True)
+class PathParams:
+    direct_gain: float = 1.0
+    modes: tuple = ()
+
+    @classmethod
+    def from_config(cls, data):
+        if data is None:
+            return None
+        if not isinstance(data, dict):
+            raise UserError('path: expected a mapping with direct_gain and modes')
+        extra = set(data) - {'direct_gain', 'modes', 'description'}
+        if extra:
+            raise UserError(f'unknown key path.{sorted(extra)[0]} (known: description, direct_gain, modes)')
+        g0 = check_number('path.direct_gain', data.get('direct_gain', 1.0), 0.0, 1e6)
+        modes = data.get('modes') or []
+        if not isinstance(modes, list) or len(modes) > MAX_MODES:
+            raise UserError(f'path.modes: expected a list of at most {MAX_MODES} modes')
+        out = []
+        for i, m in enumerate(modes):
+            where = f'path.modes[{i}]'
+            if not isinstance(m, dict) or set(m) - {'frequency_hz', 'damping_ratio', 'gain'} \
+                    or len(m) != 3:
+                raise UserError(f'{where}: expected frequency_hz, damping_ratio and gain')
+            out.append(Mode(check_number(f'{where}.frequency_hz', m['frequency_hz'], 1.0, 1e6),
+                            check_number(f'{where}.damping_ratio', m['damping_ratio'], 1e-4, 0.9),
+                            check_number(f'{where}.gain', m['gain'], 0.0, 1e6)))
+        return cls(direct_gain=g0, modes=tuple(out))
+
+    def to_config(self):
+        return {'direct_gain': self.direct_gain,
+                'modes': [{'frequency_hz': m.frequency_hz, 'damping_ratio': m.damping_ratio, 'gain': m.gain}
+                          for m in self.modes]}
+
+
+@dataclass(frozen=True)
+class BackgroundParams:
+    shaft_lines_m_s2: tuple = ()
+    supply_lines_m_s2: tuple = ()
+    band_centres_hz: tuple = ()
+    band_rms_m_s2: tuple = ()
+
+    @classmethod
+    def from_config(cls, data):
+        if data is None:
+            return None
+        if not isinstance(data, dict):
+            raise UserError('background: expected a mapping')
+        keys = ('shaft_lines_m_s2', 'supply_lines_m_s2', 'band_centres_hz', 'band_rms_m_s2')
+        extra = set(data) - set(keys) - {'description'}
+        if extra:
+            raise UserError(f'unknown key background.{sorted(extra)[0]} (known: {", ".join(keys)})')
+        vals = {}
+        for k in keys:
+            v = data.get(k) or []
+            limit = MAX_BANDS if k.startswith('band') else MAX_LINES
+            if not isinstance(v, list) or len(v) > limit:
+                raise UserError(f'background.{k}: expected a list of at most {limit} numbers')
+            lo = 1.0 if k == 'band_centres_hz' else 0.0
+            vals[k] = tuple(check_number(f'background.{k}[{i}]', x, lo, 1e6) for i, x in enumerate(v))
+        if len(vals['band_centres_hz']) != len(vals['band_rms_m_s2']):
+            raise UserError('background: band_centres_hz and band_rms_m_s2 must have the same length')
+        return cls(**vals)
+
+    def to_config(self):
+        return {k: list(getattr(self, k)) for k in
+                ('shaft_lines_m_s2', 'supply_lines_m_s2', 'band_centres_hz', 'band_rms_m_s2')}
+
+
+# ---- the filters, shared by the twin and by the calibration's frequency-domain model -------------------
+def mode_filter(mode, fs_hz):
+    """(b, a) of a mode at the output rate; refuses a mode at or above Nyquist."""
+    if not mode.frequency_hz < 0.5 * fs_hz * 0.999:
+        raise UserError(f'path mode at {mode.frequency_hz:g} Hz: must lie below half the sample rate '
+                        f'({0.5 * fs_hz:g} Hz)')
+    return iirpeak(mode.frequency_hz, 1.0 / (2.0 * mode.damping_ratio), fs=fs_hz)
+
+
+def path_response(path, freq_hz, fs_hz):
+    """Complex H at freq_hz (what the twin's filtering does, not an analog approximation)."""
+    h = np.full(np.shape(freq_hz), path.direct_gain, dtype=complex)
+    for m in path.modes:
+        b, a = mode_filter(m, fs_hz)
+        h += m.gain * freqz(b, a, worN=np.asarray(freq_hz, float), fs=fs_hz)[1]
+    return h
+
+
+def band_filter(centre_hz, fs_hz):
+    return iirpeak(min(centre_hz, 0.49 * fs_hz), BAND_Q, fs=fs_hz)
+
+
+def band_power_gain(b, a, n=8192):
+    """Output variance of the band filter per unit input variance (Parseval over 0..Nyquist)."""
+    return float(np.mean(np.abs(freqz(b, a, worN=n)[1]) ** 2))
+
+
+def band_psd_shape(centre_hz, freq_hz, fs_hz):
+    """One-sided PSD ((m/s^2)^2/Hz) of one background band of unit RMS, at freq_hz."""
+    b, a = band_filter(centre_hz, fs_hz)
+    h2 = np.abs(freqz(b, a, worN=np.asarray(freq_hz, float), fs=fs_hz)[1]) ** 2
+    return h2 / band_power_gain(b, a) * 2.0 / fs_hz
+
+
+def gaussian(seed, stream, idx):
+    """Standard normal values indexed by sample (splitmix64 of (seed, stream, idx), Box-Muller)."""
+    with np.errstate(over='ignore'):
+        base = np.uint64(seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(stream) * np.uint64(0xD1B54A32D192ED03)
+        u = [_splitmix(base + idx.astype(np.uint64) * np.uint64(2) + np.uint64(j)) for j in (0, 1)]
+    u1 = (u[0] >> np.uint64(11)).astype(float) * 2.0 ** -53
+    u2 = (u[1] >> np.uint64(11)).astype(float) * 2.0 ** -53
+    return np.sqrt(-2.0 * np.log(1.0 - u1)) * np.cos(2 * math.pi * u2)
+
+
+def _splitmix(z):
+    z = z + np.uint64(0x9E3779B97F4A7C15)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+class SensorPath:
+    """Streaming application of path and background to the twin's accel_x / accel_y (state kept between
+    chunks, so the result does not depend on how the samples are chunked)."""
+
+    def __init__(self, path, background, fs_hz, seed):
+        self.path = path
+        self.background = background
+        self.fs = float(fs_hz)
+        self.seed = int(seed)
+        self._modes = [(m.gain, *mode_filter(m, fs_hz)) for m in (path.modes if path else ())]
+        self._mode_zi = [[np.zeros(2), np.zeros(2)] for _ in self._modes]
+        bands = []
+        if background:
+            for c, rms in zip(background.band_centres_hz, background.band_rms_m_s2):
+                b, a = band_filter(c, fs_hz)
+                bands.append((rms / math.sqrt(band_power_gain(b, a)), b, a))
+        self._bands = bands
+        self._band_zi = [[np.zeros(2), np.zeros(2)] for _ in bands]
+        self._shaft_angle = 0.0
+        self._supply_angle = 0.0
+
+    @classmethod
+    def from_config(cls, cfg, seed):
+        if cfg.path is None and cfg.background is None:
+            return None
+        return cls(cfg.path, cfg.background, cfg.sample_rate_hz, seed)
+
+    def apply(self, sig, sample0):
+        """Replace sig['accel_x'] and sig['accel_y'] by what the machine's sensor sees."""
+        n = sig['accel_y'].size
+        if n == 0:
+            return sig
+        for key, ch in (('accel_x', 0), ('accel_y', 1)):
+            x = sig[key]
+            if self.path is not None:
+                y = self.path.direct_gain * x
+                for (g, b, a), zi in zip(self._modes, self._mode_zi):
+                    out, zi[ch] = lfilter(b, a, x, zi=zi[ch])
+                    y = y + g * out
+                x = y
+            sig[key] = x
+        if self.background is not None:
+            self._add_background(sig, sample0, n)
+        return sig
+
+    def _add_background(self, sig, sample0, n):
+        bg = self.background
+        shaft = _angles(self._shaft_angle, sig['speed'], self.fs)
+        supply = _angles(self._supply_angle, 2 * math.pi * sig['supply_hz'], self.fs)
+        self._shaft_angle, self._supply_angle = shaft[-1], supply[-1]
+        lx, ly = np.zeros(n), np.zeros(n)
+        for lines, ang, phase0 in ((bg.shaft_lines_m_s2, shaft, 0.3), (bg.supply_lines_m_s2, supply, 0.7)):
+            for k, amp in enumerate(lines, start=1):
+                if amp > 0:
+                    ph = k * ang + phase0 * k
+                    lx += amp * np.cos(ph)
+                    ly += amp * np.sin(ph)
+        idx = sample0 + np.arange(n, dtype=np.int64)
+        for i, ((scale, b, a), zi) in enumerate(zip(self._bands, self._band_zi)):
+            for ch, acc in ((0, lx), (1, ly)):
+                w = gaussian(self.seed, _NOISE_STREAM + 2 * i + ch, idx) * scale
+                out, zi[ch] = lfilter(b, a, w, zi=zi[ch])
+                acc += out
+        sig['accel_x'] = sig['accel_x'] + lx
+        sig['accel_y'] = sig['accel_y'] + ly
+
+
+def _angles(start, rate_rad_s, fs):
+    """start + running integral of rate (rectangle rule at the output rate), sequential so that it does
+    not depend on chunking."""
+    out = np.empty(rate_rad_s.size)
+    a = start
+    dt = 1.0 / fs
+    for i, w in enumerate(rate_rad_s.tolist()):
+        a += w * dt
+        out[i] = a
+    return out
