@@ -46,7 +46,7 @@ def _plots(out, sides, ff):
     fig.tight_layout()
     fig.savefig(out / 'envelope_spectra_overlaid.png', dpi=100)
     plt.close(fig)
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True) min(s.diagnosis.spectrum[0][-1] for s in sides))
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
     for ax, s in zip(axes, sides):
         f, a = s.diagnosis.spectrum
         m = f <= top
