@@ -1,7 +1,7 @@
 """The machine's own vibration, measured on a record: discrete lines at multiples of the shaft speed
 and of the supply frequency, and the broadband rest as the levels of the twin's background bands.
 
-A line's amplitude is read from a Hann-windowed FFT of the whole record (peak amplitude, m/s^2) at the
+A line's amplitude is read from a flat-top-windowed FFT (no scalloping loss between bins) of the whole record (peak amplitude, m/s^2) at the
 highest bin within the search window around k x its frequency, where it stands at least LINE_DB over
 the median of its neighbourhood; supply harmonics that fall within three bins of a shaft harmonic are
 counted as shaft lines (the two cannot be told apart at that resolution). The broadband part is the
@@ -13,6 +13,7 @@ import math
 import numpy as np
 from scipy.ndimage import median_filter
 from scipy.optimize import nnls
+from scipy.signal.windows import flattop
 
 from bearing_twin.calibration.features import psd
 from bearing_twin.model.transmission import BackgroundParams, band_psd_shape
@@ -29,7 +30,7 @@ POINTS_PER_BAND = 6
 def line_amplitudes(x, fs_hz, f0_hz, orders, exclude_hz=()):
     x = np.asarray(x, float) - np.mean(x)
     n = x.size
-    w = np.hanning(n)
+    w = flattop(n)
     spec = np.abs(np.fft.rfft(x * w)) * 2.0 / w.sum()
     df = fs_hz / n
     floor = median_filter(spec, size=max(9, int(round(5.0 / df))), mode='nearest')
@@ -44,7 +45,8 @@ def line_amplitudes(x, fs_hz, f0_hz, orders, exclude_hz=()):
         lo, hi = max(1, i - half), min(spec.size, i + half + 1)
         j = lo + int(np.argmax(spec[lo:hi]))
         over = 20 * math.log10(spec[j] / max(floor[j], 1e-30))
-        out.append(float(spec[j]) if over >= LINE_DB else 0.0)
+        # the broadband floor under the line adds its power
+        out.append(float(math.sqrt(spec[j] ** 2 - floor[j] ** 2)) if over >= LINE_DB else 0.0)
     return out
 
 

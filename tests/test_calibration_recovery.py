@@ -1,0 +1,93 @@
+"""The fit on records whose parameters are known: the twin's own output with a chosen transmission path
+and background is fitted back (tolerances stated per test), and the post-sensor path the configuration
+adds is deterministic and chunking-invariant."""
+import math
+
+import numpy as np
+import pytest
+
+from bearing_twin.calibration import features as F
+from bearing_twin.calibration.background import background_psd, fit_background
+from bearing_twin.calibration.fit import simulate, synthesize, twin_data, _fault_entry
+from bearing_twin.calibration.path import fit_path
+from bearing_twin.errors import UserError
+from bearing_twin.model.config import load_config
+from bearing_twin.model.transmission import BackgroundParams, Mode, PathParams
+from bearing_twin.model.twin import Twin
+
+FS = 12000.0
+SHAFT_HZ = 1796 / 60
+TRUE_PATH = PathParams(direct_gain=2.0, modes=(Mode(2600.0, 0.04, 300.0), Mode(3700.0, 0.06, 150.0)))
+TRUE_BG = BackgroundParams(shaft_lines_m_s2=(0.08, 0.03, 0.0, 0.01), supply_lines_m_s2=(),
+                           band_centres_hz=(100.0, 251.189, 630.957, 1584.893, 3981.072),
+                           band_rms_m_s2=(0.05, 0.08, 0.1, 0.12, 0.06))
+
+
+@pytest.fixture(scope='module')
+def ring():
+    data = twin_data('6205', SHAFT_HZ, FS, _fault_entry('outer_race', 'rectangular', 0.3e-3, 270.0))
+    return simulate(data, 8.0)
+
+
+def test_path_recovered_from_the_twins_own_output(ring):
+    """Frequencies within 2 %, damping and gains within 25 %, from the PSD of path(twin) + background."""
+    y = synthesize(ring, TRUE_PATH, TRUE_BG, FS)
+    f, py = F.psd(y, FS, 5.0)
+    _, pa = F.psd(ring['accel_y'], FS, 5.0)
+    fit = fit_path(f, py, pa, background_psd(TRUE_BG, f, FS), FS, min_bin_hz=2 * 107.4)
+    big = sorted(fit.path.modes, key=lambda m: -m.gain)[:2]
+    for true in TRUE_PATH.modes:
+        m = min(big, key=lambda m: abs(m.frequency_hz - true.frequency_hz))
+        assert m.frequency_hz == pytest.approx(true.frequency_hz, rel=0.02)
+        assert m.damping_ratio == pytest.approx(true.damping_ratio, rel=0.25)
+        assert m.gain == pytest.approx(true.gain, rel=0.25)
+    assert fit.residual_db < 1.5
+
+
+def test_background_recovered_from_a_synthetic_healthy_record():
+    """Shaft lines within 5 % where they stand 20 dB over the broadband floor, within 50 % where they
+    stand less (the 4x line here); absent ones read 0; broadband 1/3-octave levels within 1 dB."""
+    n = int(8 * FS)
+    sig = {'accel_x': np.zeros(n), 'accel_y': np.zeros(n), 'speed': np.full(n, 2 * math.pi * SHAFT_HZ),
+           'supply_hz': np.full(n, 2 * SHAFT_HZ)}
+    y = synthesize(sig, None, TRUE_BG, FS)
+    bg = fit_background(y, FS, SHAFT_HZ, 2 * SHAFT_HZ)
+    for k, a in enumerate(TRUE_BG.shaft_lines_m_s2):
+        assert bg.shaft_lines_m_s2[k] == pytest.approx(a, rel=0.05 if a > 0.02 else 0.5)
+    y2 = synthesize(sig, None, BackgroundParams(band_centres_hz=bg.band_centres_hz,
+                                                band_rms_m_s2=bg.band_rms_m_s2), FS)
+    y1 = synthesize(sig, None, BackgroundParams(band_centres_hz=TRUE_BG.band_centres_hz,
+                                                band_rms_m_s2=TRUE_BG.band_rms_m_s2), FS)
+    _, l1 = F.third_octave_levels(y1, FS)
+    _, l2 = F.third_octave_levels(y2, FS)
+    assert np.max(np.abs(l2 - l1)) < 1.0
+
+
+def _cfg():
+    return load_config(scenario='cwru_6205', overrides=[
+        'simulation.sample_rate_hz=12000', 'simulation.bearing_substeps=16',
+        'path={direct_gain: 0.5, modes: [{frequency_hz: 3000, damping_ratio: 0.05, gain: 100}]}',
+        'background={shaft_lines_m_s2: [0.1], band_centres_hz: [1000], band_rms_m_s2: [0.2]}'])
+
+
+def test_path_and_background_are_chunking_invariant_and_seeded():
+    a = Twin(_cfg()).advance(6000)['accel_y']
+    tw = Twin(_cfg())
+    b = np.concatenate([tw.advance(n)['accel_y'] for n in (1, 999, 2500, 2500)])
+    assert np.array_equal(a, b)
+    c = Twin(_cfg(), seed=3).advance(6000)['accel_y']
+    assert not np.array_equal(a, c)
+    plain = load_config(scenario='cwru_6205', overrides=['simulation.sample_rate_hz=12000',
+                                                         'simulation.bearing_substeps=16'])
+    assert not np.allclose(Twin(plain).advance(6000)['accel_y'], a)
+
+
+@pytest.mark.parametrize('override, message', [
+    ('path={gain: 1}', 'unknown key path.gain'),
+    ('path={modes: [{frequency_hz: 7000, damping_ratio: 0.05, gain: 1}]}', 'below half the sample rate'),
+    ('path={modes: [{frequency_hz: 3000, damping_ratio: 2, gain: 1}]}', 'damping_ratio'),
+    ('background={band_centres_hz: [100], band_rms_m_s2: []}', 'same length'),
+])
+def test_bad_path_or_background_sections_are_refused(override, message):
+    with pytest.raises(UserError, match=message):
+        Twin(load_config(scenario='cwru_6205', overrides=['simulation.sample_rate_hz=12000', override]))
