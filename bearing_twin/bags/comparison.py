@@ -79,8 +79,8 @@ def recorded_drive(path):
 
 
 def run_twin(cfg, duration_s, speed_profile, load_n_m, meta, seed=None):
+    from bearing_twin.model.operating import setpoint_for_shaft_speed
     from bearing_twin.model.twin import Twin
-    twin = Twin(cfg, seed=seed)
     speeds = np.array([v for _, v in speed_profile])
     times = np.array([t for t, _ in speed_profile])
     mean = float(speeds.mean())
@@ -88,13 +88,20 @@ def run_twin(cfg, duration_s, speed_profile, load_n_m, meta, seed=None):
     how = {}
     if meta and 'load_torque_n_m' in meta:
         load_n_m = float(meta['load_torque_n_m'])   # a twin bag states its load exactly
+    own_setpoint = bool(meta and 'speed_setpoint_rad_s' in meta)
+    if constant and not own_setpoint:
+        # a recording states its shaft speed: the set-point that gives it at this load (the motor slips)
+        cfg = setpoint_for_shaft_speed(cfg, mean, None if load_n_m is None else max(0.0, load_n_m))
+    twin = Twin(cfg, seed=seed)
     if load_n_m is not None:
         twin.set_load_torque(max(0.0, load_n_m))
         how['load_torque_n_m'] = max(0.0, load_n_m)
     if constant:
-        setpoint = float(meta['speed_setpoint_rad_s']) if meta and 'speed_setpoint_rad_s' in meta else mean
+        setpoint = float(meta['speed_setpoint_rad_s']) if own_setpoint else cfg.speed_setpoint_rad_s
         twin.set_speed_setpoint(setpoint)
-        how['speed'] = f'constant {setpoint * 60 / (2 * math.pi):.1f} rpm'
+        how['speed'] = (f'constant set-point {setpoint * 60 / (2 * math.pi):.1f} rpm' if own_setpoint else
+                        f'constant {mean * 60 / (2 * math.pi):.1f} rpm (set-point '
+                        f'{setpoint * 60 / (2 * math.pi):.1f} rpm)')
     else:
         how['speed'] = f'following the recorded speed ({speeds.min() * 30 / math.pi:.0f}-' \
                        f'{speeds.max() * 30 / math.pi:.0f} rpm)'

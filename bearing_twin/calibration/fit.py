@@ -33,15 +33,18 @@ from bearing_twin.calibration.background import background_psd, fit_background, 
 from bearing_twin.calibration.path import fit_path
 from bearing_twin.errors import UserError
 from bearing_twin.model.bearing_geometry import bearing_by_designation
-from bearing_twin.model.faults import LOCATIONS, SHAPES
+from bearing_twin.model.faults import LOCATIONS
 from bearing_twin.model.transmission import BackgroundParams, PathParams, SensorPath
 
 MAX_FIT_S = 10.0
 SEARCH_S = 4.0                   # the shape/size search runs on this much; the final fit on MAX_FIT_S
 PATH_RESOLUTION_HZ = 5.0
+EXCESS_FLOOR = 1e-3
 MIN_RECORD_S = 1.0
 BEARING_STEP_S = 5e-6            # the twin's bearing step, as its default at 50 kHz
-SIZE_GRID = 6
+SIZE_GRID = 5
+SLIPS_RAD = (0.002, 0.02)        # the twin's default random slip per ball and pass, and ten times it
+SEARCH_SHAPES = ('rectangular', 'parabolic')   # a step edge, and the smoothest entry
 SIZE_LOWEST_M = 0.05e-3
 SIZE_TOP_FRACTION = 0.9          # of the rolling element's diameter
 HEALTHY_VERDICT = 'healthy'
@@ -147,12 +150,13 @@ def _resampled(x, fs_from, fs_to):
     return resample_poly(x, r.numerator, r.denominator)
 
 
-def twin_data(bearing, shaft_hz, fs_hz, fault=None):
-    """The twin at the recording's speed and rate, the sensor reduced to its anti-alias filter (noise
-    and lines come from the fitted background)."""
-    return {
+def twin_data(bearing, shaft_hz, fs_hz, fault=None, contact_angle_rad=None, slip_rad=None):
+    """The twin at the recording's shaft speed (the set-point raised by the motor's slip) and rate, the
+    sensor reduced to its anti-alias filter (noise and lines come from the fitted background)."""
+    data = {
         'description': '',
-        'bearing': str(bearing),
+        'bearing': str(bearing) if contact_angle_rad is None else
+        {'set': str(bearing), 'contact_angle_rad': float(contact_angle_rad)},
         'sensor': {'set': 'industrial_iepe', 'noise_density_m_s2_per_sqrt_hz': 0.0, 'unbalance_m_s2': 0.0,
                    'electrical_m_s2': 0.0},
         'operating': {'speed_setpoint_rpm': round(shaft_hz * 60.0, 3), 'load_torque_n_m': 0.0},
@@ -160,6 +164,13 @@ def twin_data(bearing, shaft_hz, fs_hz, fault=None):
         'simulation': {'sample_rate_hz': float(fs_hz),
                        'bearing_substeps': max(1, math.ceil(1.0 / (fs_hz * BEARING_STEP_S))), 'seed': 0},
     }
+    if slip_rad is not None:
+        data['simulation']['slip_rad'] = float(slip_rad)
+    from bearing_twin.model.config import load_config
+    from bearing_twin.model.operating import setpoint_for_shaft_speed
+    cfg = setpoint_for_shaft_speed(load_config(data=data), 2 * math.pi * shaft_hz)
+    data['operating']['speed_setpoint_rpm'] = round(cfg.speed_setpoint_rad_s * 30 / math.pi, 4)
+    return data
 
 
 def simulate(data, duration_s):
@@ -237,8 +248,9 @@ def _fill_background(f, p_rec, p_twin, path, bg, fs):
     if not bg.band_centres_hz:
         return bg
     modelled = np.abs(path_response(path, f, fs)) ** 2 * p_twin + background_psd(bg, f, fs)
-    excess = np.maximum(p_rec - modelled, 0.0)
-    centres, rms = fit_bands(f, np.maximum(excess, 1e-12), fs, list(bg.band_centres_hz))
+    # a floor 30 dB under the record keeps the relative fit from chasing bins with nothing to add
+    excess = np.maximum(p_rec - modelled, EXCESS_FLOOR * p_rec)
+    centres, rms = fit_bands(f, excess, fs, list(bg.band_centres_hz))
     total = np.sqrt(np.asarray(bg.band_rms_m_s2) ** 2 + rms ** 2)
     return BackgroundParams(shaft_lines_m_s2=bg.shaft_lines_m_s2, supply_lines_m_s2=bg.supply_lines_m_s2,
                             band_centres_hz=bg.band_centres_hz, band_rms_m_s2=tuple(float(r) for r in total))
@@ -360,46 +372,75 @@ def _fault_entry(loc, shape, length_m, angle_deg):
     return {'location': loc, 'shape': shape, 'length_mm': round(length_m * 1e3, 5), 'angle_deg': angle_deg}
 
 
+def effective_contact_angle(geometry, fault_type, expected_hz, found_hz):
+    """The contact angle at which the bearing's kinematic fault frequency is the one the record shows
+    (rolling elements slip, an axial load sets an angle: the found line sits off the nominal one);
+    None where no angle in [0, 40 deg] gives it or the difference is below 0.05 %."""
+    rho = found_hz / expected_hz
+    if abs(rho - 1) < 5e-4:
+        return None
+    r = geometry.element_diameter_m / geometry.pitch_diameter_m
+    c0 = math.cos(geometry.contact_angle_rad)
+    if fault_type == 'outer_race':
+        c = (1 - rho * (1 - r * c0)) / r
+    elif fault_type == 'inner_race':
+        c = (rho * (1 + r * c0) - 1) / r
+    else:
+        c2 = (1 - rho * (1 - (r * c0) ** 2)) / r ** 2
+        c = math.sqrt(c2) if c2 > 0 else 2.0
+    if not math.cos(math.radians(40)) <= c <= 1.0:
+        return None
+    return math.acos(c)
+
+
 def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings):
+    from dataclasses import replace
     loc = rec.fault_type
     angle = fault_spec[1] if fault_spec else clock_to_angle_deg(LOAD_ZONE_CLOCK)
+    ev = rec.diagnosis.indicators[loc]
+    alpha = effective_contact_angle(geometry, loc, ev['expected_hz'], ev['found_hz'])
+    if alpha is not None:
+        geometry = replace(geometry, contact_angle_rad=alpha)
+        rec = replace(rec, diagnosis=diagnose(rec.signal, rec.fs_hz, rec.shaft_hz, geometry, settings))
     target = _Target(rec, geometry, bg, settings)
+    search = _Target(rec, geometry, bg, settings, SEARCH_S)
     lo, hi = SIZE_LOWEST_M, SIZE_TOP_FRACTION * geometry.element_diameter_m
     grid = np.geomspace(lo, hi, SIZE_GRID)
     cache = {}
 
-    search = _Target(rec, geometry, bg, settings, SEARCH_S)
-
-    def score(shape, length, tgt=search):
-        key = (shape, round(float(length), 9), tgt is search)
+    def score(shape, slip, length, tgt=search):
+        key = (shape, slip, round(float(length), 9), tgt is search)
         if key not in cache:
-            data = twin_data(bearing, rec.shaft_hz, rec.fs_hz, _fault_entry(loc, shape, length, angle))
+            data = twin_data(bearing, rec.shaft_hz, rec.fs_hz, _fault_entry(loc, shape, length, angle),
+                             alpha, slip)
             sim = simulate(data, tgt.duration)
             cache[key] = (tgt.evaluate(sim), data, sim)
-            tick(1, f'{shape} {length * 1e3:.3f} mm')
+            tick(1, f'{shape} {length * 1e3:.3f} mm slip {slip:g}')
         return cache[key]
 
-    results = {(s, L): score(s, L)[0][0] for s in SHAPES for L in grid}
-    shape, length = min(results, key=results.get)
+    results = {(s, sl, L): score(s, sl, L)[0][0] for s in SEARCH_SHAPES for sl in SLIPS_RAD for L in grid}
+    shape, slip, length = min(results, key=results.get)
     i = int(np.flatnonzero(grid == length)[0])
     a, b = math.log(grid[max(0, i - 1)]), math.log(grid[min(grid.size - 1, i + 1)])
-    opt = minimize_scalar(lambda u: score(shape, math.exp(u))[0][0], bounds=(a, b), method='bounded',
+    opt = minimize_scalar(lambda u: score(shape, slip, math.exp(u))[0][0], bounds=(a, b), method='bounded',
                           options={'xatol': 0.05, 'maxiter': 6})
-    length = math.exp(opt.x) if opt.fun < results[(shape, length)] else length
+    length = math.exp(opt.x) if opt.fun < results[(shape, slip, length)] else length
     if length <= lo * 1.05 or length >= hi / 1.05:
         raise UserError(f'{_name(rec.file)}: the {loc} spall size hit its bound ({length * 1e3:.3f} mm; '
                         f'allowed {lo * 1e3:g}-{hi * 1e3:.3g} mm): the record does not look like such a spall '
                         'of this bearing')
-    (j, pf, fig, y, bg), data, sim = score(shape, length, target)
-    # size uncertainty: where the score rises by 1 (one target tolerance) from its minimum, on the
-    # evaluated sizes of this shape
-    sizes = sorted((L, v[0][0]) for (s, L, srch), v in cache.items() if s == shape and srch)
+    (j, pf, fig, y, bg), data, sim = score(shape, slip, length, target)
+    # size uncertainty: the span of evaluated sizes (this shape and slip) whose search score lies within
+    # 1 (one target tolerance) of the best
+    sizes = sorted((L, v[0][0]) for (s, sl, L, srch), v in cache.items() if s == shape and sl == slip and srch)
     j_min = min(v for _, v in sizes)
     ok = [L for L, v in sizes if v <= j_min + 1.0]
-    size_factor = math.sqrt(max(ok) / min(ok)) if ok else float('nan')
+    size_factor = math.sqrt(max(ok) / min(ok)) if len(ok) > 1 else None
     spectra = {'bins_hz': pf.bins_hz, 'recorded_db': pf.recorded_db, 'model_db': pf.model_db}
-    params = {f'faults.0.length_mm': length * 1e3, 'faults.0.shape': shape, 'faults.0.angle_deg': angle,
-              'fault_score': j}
+    params = {'faults.0.length_mm': length * 1e3, 'faults.0.shape': shape, 'faults.0.angle_deg': angle,
+              'simulation.slip_rad': slip, 'fault_score': j}
+    if alpha is not None:
+        params['bearing.contact_angle_deg (effective)'] = math.degrees(alpha)
     unc = {'faults.0.length_mm': size_factor}
     return data, pf, bg, fig, pf.residual_db, spectra, params, unc
 

@@ -3,14 +3,14 @@
 Model of the recorded PSD: P_rec(f) = |H(f)|^2 P_twin(f) + P_background(f), with P_twin the PSD of the
 twin's own ring acceleration at the recording's speed, H the path of model.transmission (a flat part and
 structural modes) evaluated exactly as the twin filters, and P_background the machine's own vibration.
-The residual is the level difference in dB over 1/12-octave bins (at least twice the twin's line spacing wide) from 100 Hz to 0.4 fs (power means
+The residual is the level difference in dB over 1/6-octave bins (at least twice the twin's line spacing wide) from 100 Hz to 0.4 fs (power means
 within a bin, so that a narrow resonance counts by its energy). Modes are added one at a time where the
 model falls shortest of the recording, each refit of all parameters is a bounded
 scipy.optimize.least_squares in log10 of each parameter, and a mode is kept only where it lowers the
 residual by MIN_GAIN_DB. The uncertainty of each parameter is the standard error from the Jacobian at
 the solution (s^2 (J^T J)^-1, s^2 the residual variance), as a factor on the parameter.
 
-Where the recorded kurtosis is given, one more residual asks the path output (a 2 s excerpt, with the
+Where the recorded kurtosis is given, one more residual asks the path output (a 1 s excerpt, with the
 background's variance added as independent Gaussian noise) to have it: the spectrum alone leaves the
 modes' damping loosely fixed, and the damping sets how long each impact rings, hence how impulsive
 the signal is.
@@ -27,16 +27,16 @@ from bearing_twin.model.transmission import Mode, PathParams, mode_filter, path_
 
 FIT_LOWEST_HZ = 100.0
 FIT_TOP_FRACTION = 0.4
-BIN_OCTAVES = 1.0 / 12
+BIN_OCTAVES = 1.0 / 6
 MAX_MODES = 5
 MIN_GAIN_DB = 0.3
-DAMPING_BOUNDS = (0.003, 0.3)
+DAMPING_BOUNDS = (0.01, 0.3)
 GAIN_BOUNDS = (1e-4, 1e6)
 DIRECT_BOUNDS = (1e-6, 1e5)
-START_DAMPING = 0.03
+START_DAMPING = 0.05
 KURTOSIS_TOLERANCE = 0.2        # a kurtosis 20 % off weighs ...
 KURTOSIS_WEIGHT = 0.5           # ... like 1 dB over a quarter of the bins
-KURTOSIS_EXCERPT_S = 2.0
+KURTOSIS_EXCERPT_S = 1.0
 UNDETERMINED = 10.0
 
 
@@ -71,6 +71,7 @@ class _Problem:
         self.twin_bin = self.mean(self.pt)
         self.lo, self.hi = lo, hi
         self.kurt = None
+        self.z = np.exp(-2j * math.pi * self.f / fs_hz)
 
     def mean(self, v):
         return np.bincount(self.bins, v, self.nb) / self.counts
@@ -94,7 +95,7 @@ class _Problem:
         return np.concatenate([self.model_db(path) - self.target, self.kurtosis_residual(path)])
 
     def model_db(self, path):
-        h2 = np.abs(path_response(path, self.f, self.fs)) ** 2
+        h2 = np.abs(path_response(path, self.f, self.fs, self.z)) ** 2
         return 10 * np.log10(self.mean(h2 * self.pt + self.pb) + 1e-30)
 
 

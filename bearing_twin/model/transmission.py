@@ -117,12 +117,16 @@ def mode_filter(mode, fs_hz):
     return iirpeak(mode.frequency_hz, 1.0 / (2.0 * mode.damping_ratio), fs=fs_hz)
 
 
-def path_response(path, freq_hz, fs_hz):
-    """Complex H at freq_hz (what the twin's filtering does, not an analog approximation)."""
-    h = np.full(np.shape(freq_hz), path.direct_gain, dtype=complex)
+def path_response(path, freq_hz, fs_hz, z=None):
+    """Complex H at freq_hz (what the twin's filtering does, not an analog approximation); z, where
+    given, is exp(-2j pi f / fs) at those frequencies (precomputed by a caller evaluating it often)."""
+    if z is None:
+        z = np.exp(-2j * math.pi * np.asarray(freq_hz, float) / fs_hz)
+    z2 = z * z
+    h = np.full(z.shape, path.direct_gain, dtype=complex)
     for m in path.modes:
         b, a = mode_filter(m, fs_hz)
-        h += m.gain * freqz(b, a, worN=np.asarray(freq_hz, float), fs=fs_hz)[1]
+        h += m.gain * (b[0] + b[1] * z + b[2] * z2) / (a[0] + a[1] * z + a[2] * z2)
     return h
 
 
