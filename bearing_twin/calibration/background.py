@@ -65,14 +65,16 @@ def band_centres(fs_hz):
     return [10 ** (n / 10) for n in range(math.ceil(10 * math.log10(BAND_LOWEST_HZ)), n1 + 1)]
 
 
-def fit_bands(f, p_target, fs_hz, centres=None):
-    """Band RMS (m/s^2) whose summed band PSDs match p_target (relative least squares, non-negative)."""
+def fit_bands(f, p_target, fs_hz, centres=None, p_scale=None):
+    """Band RMS (m/s^2) whose summed band PSDs match p_target (non-negative least squares, each error
+    relative to p_scale, by default to the target itself)."""
     centres = band_centres(fs_hz) if centres is None else centres
     lo, hi = centres[0] * 10 ** -0.05, min(centres[-1] * 10 ** 0.05, 0.49 * fs_hz)
     grid = np.geomspace(lo, hi, POINTS_PER_BAND * len(centres))
     t = np.interp(grid, f, _smooth_log(f, p_target))
+    w = t if p_scale is None else np.interp(grid, f, _smooth_log(f, p_scale))
     shapes = np.array([band_psd_shape(c, grid, fs_hz) for c in centres]).T
-    c2, _ = nnls(shapes / t[:, None], np.ones_like(t))
+    c2, _ = nnls(shapes / w[:, None], t / w)
     return centres, np.sqrt(c2)
 
 

@@ -39,7 +39,6 @@ from bearing_twin.model.transmission import BackgroundParams, PathParams, Sensor
 MAX_FIT_S = 10.0
 SEARCH_S = 4.0                   # the shape/size search runs on this much; the final fit on MAX_FIT_S
 PATH_RESOLUTION_HZ = 5.0
-EXCESS_FLOOR = 1e-3
 MIN_RECORD_S = 1.0
 BEARING_STEP_S = 5e-6            # the twin's bearing step, as its default at 50 kHz
 SIZE_GRID = 5
@@ -248,9 +247,9 @@ def _fill_background(f, p_rec, p_twin, path, bg, fs):
     if not bg.band_centres_hz:
         return bg
     modelled = np.abs(path_response(path, f, fs)) ** 2 * p_twin + background_psd(bg, f, fs)
-    # a floor 30 dB under the record keeps the relative fit from chasing bins with nothing to add
-    excess = np.maximum(p_rec - modelled, EXCESS_FLOOR * p_rec)
-    centres, rms = fit_bands(f, excess, fs, list(bg.band_centres_hz))
+    # errors relative to the record: a band may add a little where nothing is missing to fill a gap
+    excess = np.maximum(p_rec - modelled, 0.0)
+    centres, rms = fit_bands(f, excess, fs, list(bg.band_centres_hz), p_scale=p_rec)
     total = np.sqrt(np.asarray(bg.band_rms_m_s2) ** 2 + rms ** 2)
     return BackgroundParams(shaft_lines_m_s2=bg.shaft_lines_m_s2, supply_lines_m_s2=bg.supply_lines_m_s2,
                             band_centres_hz=bg.band_centres_hz, band_rms_m_s2=tuple(float(r) for r in total))

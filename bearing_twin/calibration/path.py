@@ -7,7 +7,9 @@ The residual is the level difference in dB over 1/6-octave bins (at least twice 
 within a bin, so that a narrow resonance counts by its energy). Modes are added one at a time where the
 model falls shortest of the recording, each refit of all parameters is a bounded
 scipy.optimize.least_squares in log10 of each parameter, and a mode is kept only where it lowers the
-residual by MIN_GAIN_DB. The uncertainty of each parameter is the standard error from the Jacobian at
+residual by MIN_GAIN_DB; at the end all gains are scaled together so that the modelled power over the
+fitted range equals the record's (a fit in dB matches the mean level of a lumpy spectrum, which lies
+below its power, and the RMS is the figure a user checks first). The uncertainty of each parameter is the standard error from the Jacobian at
 the solution (s^2 (J^T J)^-1, s^2 the residual variance), as a factor on the parameter.
 
 Where the recorded kurtosis is given, one more residual asks the path output (a 1 s excerpt, with the
@@ -67,6 +69,7 @@ class _Problem:
         self.nb = int(self.bins.max()) + 1
         self.counts = np.bincount(self.bins, minlength=self.nb)
         self.centres = np.exp(np.bincount(self.bins, np.log(self.f), self.nb) / self.counts)
+        self.p_rec_fine = p_rec[sel]
         self.target = 10 * np.log10(self.mean(p_rec[sel]) + 1e-30)
         self.twin_bin = self.mean(self.pt)
         self.lo, self.hi = lo, hi
@@ -162,10 +165,23 @@ def fit_path(f, p_rec, p_twin, p_bg, fs_hz, max_modes=MAX_MODES, min_bin_hz=0.0,
             break
         best, best_rms = trial, _rms(trial.fun)
     best = _drop_pinned(prob, best)
-    path = _decode(best.x)
+    path = _power_matched(prob, _decode(best.x))
     return PathFit(path=_sorted(path), residual_db=_rms(best.fun[:prob.nb]), uncertainty=_uncertainty(best, path),
                    n_bins=prob.nb, bins_hz=prob.centres, recorded_db=prob.target,
                    model_db=prob.model_db(path))
+
+
+def _power_matched(prob, path):
+    """All gains scaled together so that the modelled power over the fitted range is the record's: a
+    fit in dB matches the mean level of a lumpy spectrum, which lies below its power."""
+    h2 = np.abs(path_response(path, prob.f, prob.fs, prob.z)) ** 2
+    p_path = float(np.sum(h2 * prob.pt))
+    want = float(np.sum(prob.p_rec_fine - prob.pb))
+    if not (p_path > 0 and want > 0):
+        return path
+    s = math.sqrt(want / p_path)
+    return PathParams(direct_gain=path.direct_gain * s,
+                      modes=tuple(Mode(m.frequency_hz, m.damping_ratio, m.gain * s) for m in path.modes))
 
 
 def _pinned_modes(res):
