@@ -51,6 +51,14 @@ def test_calibration_on_a_healthy_record_reproduces_its_level(calibrated, health
     assert 'written:' in out
 
 
+def test_calibration_is_deterministic(calibrated, healthy_record, tmp_path):
+    path, _ = calibrated
+    code, _, err = cli('calibrate', healthy_record, '--bearing', '6205', '--out', tmp_path / 'again.yaml',
+                       timeout=600)
+    assert code == 0, err
+    assert (tmp_path / 'again.yaml').read_bytes() == path.read_bytes()
+
+
 def test_written_configuration_runs_in_simulate_and_compare(calibrated, tmp_path):
     path, _ = calibrated
     code, out, err = cli('simulate', '--config', path, '--duration', '2', '--out', tmp_path / 'run.mcap')

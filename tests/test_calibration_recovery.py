@@ -91,3 +91,25 @@ def test_path_and_background_are_chunking_invariant_and_seeded():
 def test_bad_path_or_background_sections_are_refused(override, message):
     with pytest.raises(UserError, match=message):
         Twin(load_config(scenario='cwru_6205', overrides=['simulation.sample_rate_hz=12000', override]))
+
+
+@pytest.mark.parametrize('text, location, angle', [
+    ('outer_race@6:00', 'outer_race', 270.0), ('outer_race@3:00', 'outer_race', 0.0),
+    ('or@12', 'outer_race', 90.0), ('inner_race', 'inner_race', 270.0), ('ball@4:30', 'rolling_element', 315.0)])
+def test_fault_positions_read_as_clock_times(text, location, angle):
+    from bearing_twin.calibration.fit import parse_fault
+    assert parse_fault(text) == (location, pytest.approx(angle))
+
+
+@pytest.mark.parametrize('fault, key', [('outer_race', 'bpfo'), ('inner_race', 'bpfi'),
+                                        ('rolling_element', 'bsf')])
+def test_effective_contact_angle_recovers_the_angle_of_a_shifted_line(fault, key):
+    """A line where a bearing with an 8 deg contact angle puts it gives back 8 deg (within 0.01 deg)."""
+    from dataclasses import replace
+    from bearing_twin.calibration.fit import effective_contact_angle
+    from bearing_twin.model.bearing_geometry import bearing_by_designation, fault_frequencies
+    g = bearing_by_designation('6205')
+    found = fault_frequencies(replace(g, contact_angle_rad=math.radians(8.0)), 30.0)[key]
+    alpha = effective_contact_angle(g, fault, fault_frequencies(g, 30.0)[key], found)
+    assert math.degrees(alpha) == pytest.approx(8.0, abs=0.01)
+    assert effective_contact_angle(g, fault, 100.0, 100.0) is None
