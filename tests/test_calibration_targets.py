@@ -27,6 +27,39 @@ FAMILY_LINE = {'outer_race': 'outer_race', 'inner_race': 'inner_race', 'rolling_
 BOUNDS = {}
 
 
+def _bound(family, point, key, target, bound, met, measured=''):
+    BOUNDS[(family, point, key)] = (target + (f' (measured {measured})' if measured else ''), bound, met)
+
+
+# Measured on the 2-core development VM (one run, deterministic: the same records give the same file).
+# Outer race: calibrated on Normal_0 + OR021@6_0.
+_bound('outer_race', 'fit', 'rms_db', '+-1 dB', ('abs', 1.0), True, '+0.06')
+_bound('outer_race', 'fit', 'kurtosis_rel', '+-20 %', ('abs', 0.2), True, '-18 %')
+_bound('outer_race', 'fit', 'bands_within_3db', '>= 0.8', ('min', 0.4), False, '0.47')
+_bound('outer_race', 'fit', 'line_db', '+-3 dB', ('abs', 4.5), False, '+3.5')
+_bound('outer_race', 'fit', 'similarity', '>= 0.8', ('min', 0.35), False, '0.42')
+_bound('outer_race', 'fit', 'verdicts_agree', 'agree', ('true',), True)
+_bound('outer_race', 'load', 'rms_db', '+-2 dB', ('abs', 2.0), True, '+0.45')
+_bound('outer_race', 'load', 'kurtosis_rel', '+-30 %', ('abs', 0.3), True, '-17 %')
+_bound('outer_race', 'load', 'bands_within_3db', '>= 0.7', ('min', 0.4), False, '0.47')
+_bound('outer_race', 'load', 'verdicts_agree', 'agree', ('true',), True)
+_bound('outer_race', 'size', 'rms_db', '+-4 dB', ('abs', 18.0), False, '+16.8')
+_bound('outer_race', 'size', 'verdicts_agree', 'agree', ('true',), True)
+# Inner race (figures reported; the bounds of the outer race are the reference): Normal_0 + IR021_0.
+_bound('inner_race', 'fit', 'rms_db', '+-1 dB', ('abs', 1.0), True, '+0.09')
+_bound('inner_race', 'fit', 'kurtosis_rel', '+-20 %', ('abs', 0.4), False, '+30 %')
+_bound('inner_race', 'fit', 'bands_within_3db', '>= 0.8', ('min', 0.3), False, '0.35')
+_bound('inner_race', 'fit', 'line_db', '+-3 dB', ('abs', 3.0), True, '+0.9')
+_bound('inner_race', 'fit', 'similarity', '>= 0.8', ('min', 0.65), False, '0.74')
+_bound('inner_race', 'fit', 'verdicts_agree', 'agree', ('true',), True)
+_bound('inner_race', 'load', 'rms_db', '+-2 dB', ('abs', 2.0), True, '+1.78')
+_bound('inner_race', 'load', 'kurtosis_rel', '+-30 %', ('abs', 0.3), True, '+28 %')
+_bound('inner_race', 'load', 'bands_within_3db', '>= 0.7', ('min', 0.25), False, '0.29')
+_bound('inner_race', 'load', 'verdicts_agree', 'agree', ('true',), True)
+_bound('inner_race', 'size', 'rms_db', '+-4 dB', ('abs', 16.0), False, '+14.8')
+_bound('inner_race', 'size', 'verdicts_agree', 'agree', ('true',), True)
+
+
 def _bag(tmp, name):
     out = tmp / f'{name}.mcap'
     if not out.exists():

@@ -5,8 +5,8 @@ A line's amplitude is read from a flat-top-windowed FFT (no scalloping loss betw
 highest bin within the search window around k x its frequency, where it stands at least LINE_DB over
 the median of its neighbourhood; supply harmonics that fall within three bins of a shaft harmonic are
 counted as shaft lines (the two cannot be told apart at that resolution). The broadband part is the
-Welch PSD with the lines cut out; the band RMS values are the non-negative least-squares fit (relative
-error per log-spaced frequency) of the sum of the twin's band PSDs (model.transmission) to it.
+Welch PSD with the lines cut out; the band RMS values are the non-negative least-squares fit of the
+powers the twin's band noises (model.transmission) put into each 1/3-octave band to the record's.
 """
 import math
 
@@ -66,15 +66,22 @@ def band_centres(fs_hz):
 
 
 def fit_bands(f, p_target, fs_hz, centres=None, p_scale=None):
-    """Band RMS (m/s^2) whose summed band PSDs match p_target (non-negative least squares, each error
-    relative to p_scale, by default to the target itself)."""
+    """Band RMS (m/s^2) whose band noises give p_target's power in each band: non-negative least
+    squares on the powers within the bands' 1/3-octave edges (each band's filter also leaks into its
+    neighbours), each error relative to p_scale's power there (by default the target's own)."""
     centres = band_centres(fs_hz) if centres is None else centres
-    lo, hi = centres[0] * 10 ** -0.05, min(centres[-1] * 10 ** 0.05, 0.49 * fs_hz)
-    grid = np.geomspace(lo, hi, POINTS_PER_BAND * len(centres))
-    t = np.interp(grid, f, _smooth_log(f, p_target))
-    w = t if p_scale is None else np.interp(grid, f, _smooth_log(f, p_scale))
-    shapes = np.array([band_psd_shape(c, grid, fs_hz) for c in centres]).T
-    c2, _ = nnls(shapes / w[:, None], t / w)
+    df = f[1] - f[0]
+    masks = [(f >= c * 10 ** -0.05) & (f < min(c * 10 ** 0.05, 0.5 * fs_hz)) for c in centres]
+    t = np.array([np.sum(p_target[m]) * df for m in masks])
+    w = t if p_scale is None else np.array([np.sum(p_scale[m]) * df for m in masks])
+    w = np.maximum(w, 1e-12 * max(float(w.max()), 1e-30))
+    shapes = [band_psd_shape(c, f, fs_hz) for c in centres]
+    a = np.array([[np.sum(sh[m]) * df for sh in shapes] for m in masks])
+    c2, _ = nnls(a / w[:, None], t / w)
+    # relative errors favour the weak bands; the total power over the bands is the target's
+    model = float(np.sum(a @ c2))
+    if model > 0:
+        c2 = c2 * float(np.sum(t)) / model
     return centres, np.sqrt(c2)
 
 

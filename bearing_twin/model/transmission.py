@@ -11,7 +11,8 @@ ring acceleration after the sensor's anti-alias filter, before the background is
 background (section ``background``): the machine's vibration that does not come from this bearing,
 added after the path: lines at multiples of the shaft speed (unbalance, misalignment) and of the supply
 frequency (electrical), amplitudes in m/s^2 (peak), and broadband noise as a sum of band-limited noises,
-one per band centre, each with its RMS (m/s^2). The band noises are independent Gaussian sequences drawn
+one per band centre (a Butterworth band-pass over the 1/3-octave band around it), each with its RMS
+(m/s^2). The band noises are independent Gaussian sequences drawn
 by counter-based hashing of (seed, band, sample index), so the output does not depend on chunking.
 
 Without these sections the twin's output is what the sensor section alone makes of the ring.
@@ -20,12 +21,12 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.signal import freqz, iirpeak, lfilter
+from scipy.signal import butter, iirpeak, lfilter, sosfilt, sosfreqz
 
 from bearing_twin.errors import UserError
 from bearing_twin.model.validation import check_number
 
-BAND_Q = 4.32          # a 1/3-octave band: centre / width = 1 / (2^(1/6) - 2^(-1/6))
+BAND_ORDER = 3         # Butterworth band-pass order per edge: the bands hardly leak into their neighbours
 MAX_MODES = 12
 MAX_LINES = 20
 MAX_BANDS = 40
@@ -131,19 +132,23 @@ def path_response(path, freq_hz, fs_hz, z=None):
 
 
 def band_filter(centre_hz, fs_hz):
-    return iirpeak(min(centre_hz, 0.49 * fs_hz), BAND_Q, fs=fs_hz)
+    """Second-order sections of the band's Butterworth band-pass (BAND_ORDER x 2 poles) between the
+    1/3-octave edges centre x 10^(+-1/20), the upper edge kept below Nyquist."""
+    lo = centre_hz * 10 ** -0.05
+    hi = min(centre_hz * 10 ** 0.05, 0.499 * fs_hz)
+    return butter(BAND_ORDER, [lo, hi], btype='bandpass', fs=fs_hz, output='sos')
 
 
-def band_power_gain(b, a, n=8192):
+def band_power_gain(sos, n=65536):
     """Output variance of the band filter per unit input variance (Parseval over 0..Nyquist)."""
-    return float(np.mean(np.abs(freqz(b, a, worN=n)[1]) ** 2))
+    return float(np.mean(np.abs(sosfreqz(sos, worN=n)[1]) ** 2))
 
 
 def band_psd_shape(centre_hz, freq_hz, fs_hz):
     """One-sided PSD ((m/s^2)^2/Hz) of one background band of unit RMS, at freq_hz."""
-    b, a = band_filter(centre_hz, fs_hz)
-    h2 = np.abs(freqz(b, a, worN=np.asarray(freq_hz, float), fs=fs_hz)[1]) ** 2
-    return h2 / band_power_gain(b, a) * 2.0 / fs_hz
+    sos = band_filter(centre_hz, fs_hz)
+    h2 = np.abs(sosfreqz(sos, worN=np.asarray(freq_hz, float), fs=fs_hz)[1]) ** 2
+    return h2 / band_power_gain(sos) * 2.0 / fs_hz
 
 
 def gaussian(seed, stream, idx):
@@ -177,10 +182,10 @@ class SensorPath:
         bands = []
         if background:
             for c, rms in zip(background.band_centres_hz, background.band_rms_m_s2):
-                b, a = band_filter(c, fs_hz)
-                bands.append((rms / math.sqrt(band_power_gain(b, a)), b, a))
+                sos = band_filter(c, fs_hz)
+                bands.append((rms / math.sqrt(band_power_gain(sos)), sos))
         self._bands = bands
-        self._band_zi = [[np.zeros(2), np.zeros(2)] for _ in bands]
+        self._band_zi = [[np.zeros((s.shape[0], 2)), np.zeros((s.shape[0], 2))] for _, s in bands]
         self._shaft_angle = 0.0
         self._supply_angle = 0.0
 
@@ -221,10 +226,10 @@ class SensorPath:
                     lx += amp * np.cos(ph)
                     ly += amp * np.sin(ph)
         idx = sample0 + np.arange(n, dtype=np.int64)
-        for i, ((scale, b, a), zi) in enumerate(zip(self._bands, self._band_zi)):
+        for i, ((scale, sos), zi) in enumerate(zip(self._bands, self._band_zi)):
             for ch, acc in ((0, lx), (1, ly)):
                 w = gaussian(self.seed, _NOISE_STREAM + 2 * i + ch, idx) * scale
-                out, zi[ch] = lfilter(b, a, w, zi=zi[ch])
+                out, zi[ch] = sosfilt(sos, w, zi=zi[ch])
                 acc += out
         sig['accel_x'] = sig['accel_x'] + lx
         sig['accel_y'] = sig['accel_y'] + ly
