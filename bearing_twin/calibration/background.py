@@ -65,7 +65,7 @@ def band_centres(fs_hz):
     return [10 ** (n / 10) for n in range(math.ceil(10 * math.log10(BAND_LOWEST_HZ)), n1 + 1)]
 
 
-def fit_bands(f, p_target, fs_hz, centres=None, p_scale=None):
+def fit_bands(f, p_target, fs_hz, centres=None, p_scale=None, match_total=True):
     """Band RMS (m/s^2) whose band noises give p_target's power in each band: non-negative least
     squares on the powers within the bands' 1/3-octave edges (each band's filter also leaks into its
     neighbours), each error relative to p_scale's power there (by default the target's own)."""
@@ -80,7 +80,7 @@ def fit_bands(f, p_target, fs_hz, centres=None, p_scale=None):
     c2, _ = nnls(a / w[:, None], t / w)
     # relative errors favour the weak bands; the total power over the bands is the target's
     model = float(np.sum(a @ c2))
-    if model > 0:
+    if match_total and model > 0:
         c2 = c2 * float(np.sum(t)) / model
     return centres, np.sqrt(c2)
 

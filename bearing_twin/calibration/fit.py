@@ -39,6 +39,7 @@ from bearing_twin.model.transmission import BackgroundParams, PathParams, Sensor
 MAX_FIT_S = 10.0
 SEARCH_S = 4.0                   # the shape/size search runs on this much; the final fit on MAX_FIT_S
 PATH_RESOLUTION_HZ = 5.0
+FILL_FRACTION = 0.1
 MIN_RECORD_S = 1.0
 BEARING_STEP_S = 5e-6            # the twin's bearing step, as its default at 50 kHz
 SIZE_GRID = 5
@@ -249,7 +250,13 @@ def _fill_background(f, p_rec, p_twin, path, bg, fs):
     modelled = np.abs(path_response(path, f, fs)) ** 2 * p_twin + background_psd(bg, f, fs)
     # errors relative to the record: a band may add a little where nothing is missing to fill a gap
     excess = np.maximum(p_rec - modelled, 0.0)
-    centres, rms = fit_bands(f, excess, fs, list(bg.band_centres_hz), p_scale=p_rec)
+    centres, rms = fit_bands(f, excess, fs, list(bg.band_centres_hz), p_scale=p_rec, match_total=False)
+    # the path already carries the record's power: the fill may add at most FILL_FRACTION of it
+    # (+0.4 dB of RMS), so that it fills gaps without drowning the impacts in Gaussian noise
+    cap = FILL_FRACTION * float(np.sum(p_rec[(f >= centres[0] * 10 ** -0.05)]) * (f[1] - f[0]))
+    added = float(np.sum(rms ** 2))
+    if added > cap > 0:
+        rms = rms * math.sqrt(cap / added)
     total = np.sqrt(np.asarray(bg.band_rms_m_s2) ** 2 + rms ** 2)
     return BackgroundParams(shaft_lines_m_s2=bg.shaft_lines_m_s2, supply_lines_m_s2=bg.supply_lines_m_s2,
                             band_centres_hz=bg.band_centres_hz, band_rms_m_s2=tuple(float(r) for r in total))
