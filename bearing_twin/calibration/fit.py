@@ -288,11 +288,10 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
     h_dur = min(h_sig.size / fs_out, MAX_FIT_S) if healthy else 0.0
     if healthy is not None:
         h_sig = h_sig[:int(round(h_dur * fs_out))]
-    supply_hz = lambda shaft: _supply_hz(shaft)   # noqa: E731
     if healthy is not None:
-        bg = fit_background(h_sig, fs_out, healthy.shaft_hz, supply_hz(healthy.shaft_hz))
+        bg = fit_background(h_sig, fs_out, healthy.shaft_hz, _supply_hz(healthy.shaft_hz))
     else:
-        bg = fit_background(faulty.signal, fs_out, faulty.shaft_hz, supply_hz(faulty.shaft_hz), broadband=False)
+        bg = fit_background(faulty.signal, fs_out, faulty.shaft_hz, _supply_hz(faulty.shaft_hz), broadband=False)
         warnings.append('no healthy record: the broadband background is not fitted (lines only)')
     tick(1, 'background')
     params, unc = {}, {}
@@ -303,11 +302,11 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
             faulty, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings)
         params.update(fparams)
         unc.update(funcs)
-    data['path'] = path.path.to_config() if hasattr(path, 'path') else path.to_config()
+    # a fault fit returns the path fit (with its uncertainty), a healthy record the flat path
+    pp = getattr(path, 'path', path)
+    unc.update(getattr(path, 'uncertainty', {}))
+    data['path'] = pp.to_config()
     data['background'] = bg.to_config()
-    if hasattr(path, 'uncertainty'):
-        unc.update(path.uncertainty)
-    pp = path.path if hasattr(path, 'path') else path
     params['path.direct_gain'] = pp.direct_gain
     for m in pp.modes:
         for k in ('frequency_hz', 'damping_ratio', 'gain'):
@@ -330,11 +329,10 @@ def _name(p):
     return Path(p).name
 
 
-def _supply_hz(shaft_hz, pole_pairs=None):
-    """The twin's supply frequency at a set-point equal to this shaft speed (its motor's pole pairs)."""
+def _supply_hz(shaft_hz):
+    """The twin's supply frequency near this shaft speed (its motor's pole pairs; slip neglected)."""
     from bearing_twin.model.config import load_config
-    pp = pole_pairs or load_config(data={'faults': []}).motor.pole_pairs
-    return pp * shaft_hz
+    return load_config(data={'faults': []}).motor.pole_pairs * shaft_hz
 
 
 def _healthy_only(rec, h_sig, bg, bearing, geometry, settings, tick):
