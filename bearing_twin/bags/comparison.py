@@ -4,8 +4,11 @@ Both signals go through the same analysis (bearing_twin.analysis.detector.diagno
 bearing geometry). Reported per signal: verdict, RMS, kurtosis (Pearson, 3 for a Gaussian), crest factor,
 and the fault lines its squared-envelope spectrum shows (the families the detector finds significant);
 across the two: how far the found line frequencies agree (%), and the similarity of the two envelope
-spectra (cosine similarity of the amplitude spectra resampled to a common grid from
-1 Hz to the lower of the two maximum frequencies; 1 = same shape, scale does not matter).
+spectra (cosine similarity of the amplitude spectra resampled to a common grid from 1 Hz to the lower
+of the two maximum frequencies; 1 = same shape, scale does not matter), and at the top level the
+figures of calibration.features.comparison_figures: RMS difference (dB), kurtosis and crest factor of
+both, 1/3-octave band levels from 100 Hz to 0.4 fs and the fraction within +-3 dB, each fault family's
+envelope-spectrum line height over its floor and their difference (dB).
 """
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,15 +18,19 @@ import numpy as np
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.indicators import FAULT_TYPES
+from bearing_twin.analysis.plausibility import assess
+from bearing_twin.calibration.features import comparison_figures, spectrum_similarity, statistics
 from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag
 from bearing_twin.bags.vibration import read_vibration
-from bearing_twin.analysis.plausibility import assess
 from bearing_twin.errors import UserError
 from bearing_twin.wire.topics import TOPICS
 
 CONSTANT_SPEED_FRACTION = 0.01   # recorded speed within +-1 %: drive the twin at a constant set-point
 DRIVE_CHUNK_S = 0.1
 TWIN_METADATA = 'bearing_twin_twin'
+TOP_LEVEL_FIGURES = ('rms_db_difference', 'kurtosis_recorded', 'kurtosis_twin', 'crest_factor_recorded',
+                     'crest_factor_twin', 'band_levels_within_3db_fraction', 'fault_line_db_recorded',
+                     'fault_line_db_twin', 'fault_line_db_difference', 'verdict_recorded', 'verdict_twin')
 
 
 @dataclass
@@ -33,26 +40,6 @@ class Side:
     fs_hz: float
     shaft_hz: float
     diagnosis: object
-
-
-def statistics(x) -> dict:
-    x = np.asarray(x, dtype=float)
-    xc = x - x.mean()
-    rms = float(np.sqrt(np.mean(xc ** 2)))
-    kurt = float(np.mean(xc ** 4) / rms ** 4) if rms > 0 else float('nan')
-    crest = float(np.max(np.abs(xc)) / rms) if rms > 0 else float('nan')
-    return {'rms_m_s2': rms, 'kurtosis': kurt, 'crest_factor': crest}
-
-
-def spectrum_similarity(f1, a1, f2, a2) -> float:
-    top = min(f1[-1], f2[-1])
-    df = max(f1[1] - f1[0], f2[1] - f2[0])
-    grid = np.arange(1.0, top, df)
-    if grid.size < 8:
-        return float('nan')
-    u, v = np.interp(grid, f1, a1), np.interp(grid, f2, a2)
-    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-    return float(u @ v / (nu * nv)) if nu > 0 and nv > 0 else float('nan')
 
 
 def lines_shown(diag, settings) -> dict:
@@ -93,8 +80,8 @@ def recorded_drive(path):
 
 
 def run_twin(cfg, duration_s, speed_profile, load_n_m, meta, seed=None):
+    from bearing_twin.model.operating import setpoint_for_shaft_speed
     from bearing_twin.model.twin import Twin
-    twin = Twin(cfg, seed=seed)
     speeds = np.array([v for _, v in speed_profile])
     times = np.array([t for t, _ in speed_profile])
     mean = float(speeds.mean())
@@ -102,13 +89,20 @@ def run_twin(cfg, duration_s, speed_profile, load_n_m, meta, seed=None):
     how = {}
     if meta and 'load_torque_n_m' in meta:
         load_n_m = float(meta['load_torque_n_m'])   # a twin bag states its load exactly
+    own_setpoint = bool(meta and 'speed_setpoint_rad_s' in meta)
+    if constant and not own_setpoint:
+        # a recording states its shaft speed: the set-point that gives it at this load (the motor slips)
+        cfg = setpoint_for_shaft_speed(cfg, mean, None if load_n_m is None else max(0.0, load_n_m))
+    twin = Twin(cfg, seed=seed)
     if load_n_m is not None:
         twin.set_load_torque(max(0.0, load_n_m))
         how['load_torque_n_m'] = max(0.0, load_n_m)
     if constant:
-        setpoint = float(meta['speed_setpoint_rad_s']) if meta and 'speed_setpoint_rad_s' in meta else mean
+        setpoint = float(meta['speed_setpoint_rad_s']) if own_setpoint else cfg.speed_setpoint_rad_s
         twin.set_speed_setpoint(setpoint)
-        how['speed'] = f'constant {setpoint * 60 / (2 * math.pi):.1f} rpm'
+        how['speed'] = (f'constant set-point {setpoint * 60 / (2 * math.pi):.1f} rpm' if own_setpoint else
+                        f'constant {mean * 60 / (2 * math.pi):.1f} rpm (set-point '
+                        f'{setpoint * 60 / (2 * math.pi):.1f} rpm)')
     else:
         how['speed'] = f'following the recorded speed ({speeds.min() * 30 / math.pi:.0f}-' \
                        f'{speeds.max() * 30 / math.pi:.0f} rpm)'
@@ -170,6 +164,9 @@ def compare(recorded_path, cfg, out_dir=None, settings=DetectorSettings(), max_d
         'verdicts_agree': r.diagnosis.verdict == t.diagnosis.verdict,
         'envelope_spectrum_similarity': spectrum_similarity(*r.diagnosis.spectrum, *t.diagnosis.spectrum),
     }
+    figs = comparison_figures(r.signal, r.fs_hz, r.diagnosis, t.signal, t.fs_hz, t.diagnosis)
+    result.update({k: figs[k] for k in TOP_LEVEL_FIGURES})
+    result['band_levels'] = figs['bands']
     if out_dir is not None:
         from bearing_twin.bags.compare_report import write_report
         result['files'] = write_report(Path(out_dir), result, sides)

@@ -2,7 +2,7 @@
 
 The bag holds bearing/vibration with one acceleration field ('accel', m/s^2, float32, plus t_offset) and
 motor/speed (TwistStamped, rad/s), in messages of ``chunk_s`` seconds, so ``analyze``, ``compare`` and
-the player treat it like a twin bag. Parsing is the analysis loaders' (one reader per format in the
+the player treat it like a twin bag. Parsing is bearing_twin.io's (one reader per format in the
 project); this module adds the units, the speed and the bag. Everything is read and checked before the
 output file is created, so bad input leaves nothing behind.
 """

@@ -15,6 +15,7 @@ from bearing_twin.model import kernels as K
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from bearing_twin.model.faults import LOCATIONS, SHAPES, Fault
 from bearing_twin.model.motor import abc_currents, dq_steady_state, steady_speed
+from bearing_twin.model.transmission import SensorPath
 from bearing_twin.model.validation import check_number
 
 GRAVITY_M_S2 = 9.80665
@@ -180,6 +181,7 @@ class Twin:
         self.numerical_resets = 0
         self._state = self._initial_state(config)
         self._good_state = self._state.copy()
+        self._sensor_path = SensorPath.from_config(config, self._seed)
 
     # ---- set-up -----------------------------------------------------------------------------------
     def _initial_state(self, cfg):
@@ -269,12 +271,14 @@ class Twin:
 
     def _named(self, out, n):
         t = (self._sample + 1 + np.arange(n)) / self._prm[K.P_FS]
+        sample0 = self._sample
         self._sample += n
         cols = dict(zip(K.OUT_NAMES, out.T))
         ia, ib, ic = abc_currents(cols['current_d'], cols['current_q'], cols['theta_e'])
         derived = {'t': t, 'speed_setpoint': np.full(n, self._setpoint),
                    'current_a': ia, 'current_b': ib, 'current_c': ic}
-        return {k: derived[k] if k in derived else cols[k].copy() for k in SIGNAL_NAMES}
+        sig = {k: derived[k] if k in derived else cols[k].copy() for k in SIGNAL_NAMES}
+        return self._sensor_path.apply(sig, sample0) if self._sensor_path else sig
 
     # ---- read-only views --------------------------------------------------------------------------------
     @property
