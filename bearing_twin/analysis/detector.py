@@ -166,17 +166,18 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
     ff = fault_frequencies(geometry, shaft_hz)
     max_f = min(settings.max_envelope_orders * shaft_hz, fs_an / 2)
     spectra = _spectra(x, y, fs_an, ff, geometry, shaft_hz, max_f, settings, details)
-    verdict, confidence, lead, p_family = _decide(spectra, x.size / fs_an, ff, settings, details)
+    verdict, confidence, lead, decades = _decide(spectra, x.size / fs_an, ff, settings, details)
     best = min(spectra, key=lambda s: s['lp'][lead])
     details['method'] = best['method']
     details['candidates'] = [{'method': s['method'], 'band_hz': [float(b) for b in s['band_hz']],
                               'scores': {t: round(strength(s['lp'][t]), 2) for t in FAULT_TYPES}}
                              for s in spectra]
-    scores = {t: round(p_family[t], 3) for t in FAULT_TYPES}
+    scores = {t: round(decades[t], 3) for t in FAULT_TYPES}
     indicators = {t: best['evidence'][t].to_dict() for t in FAULT_TYPES}
+    threshold = strength(math.log(settings.family_pfa))
     for t in FAULT_TYPES:
         indicators[t]['family_decades'] = scores[t]
-        indicators[t]['significant'] = bool(p_family[t] >= details['threshold_decades'])
+        indicators[t]['significant'] = bool(decades[t] >= threshold)
     return Diagnosis(verdict=verdict, confidence=confidence, shaft_hz=float(shaft_hz),
                      fault_frequencies_hz=ff, band_hz=tuple(float(b) for b in best['band_hz']),
                      spectrum=best['spectrum'], indicators=indicators, velocity_rms_mm_s=velocity,
