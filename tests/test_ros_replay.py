@@ -110,8 +110,12 @@ def test_analysis_node_on_a_bag_replayed_by_the_player(tmp_path, ros_world):
                           '--out', str(bag)], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     w = ros_world
-    diag = w.collect('diagnostics')
+    diag = []
+    diag_sub = w.subscribe('diagnostics', diag.append)
     nodes = w.start(analysis_spec(bearing='6205', vibration_field='accel', window_s=1.0), name='analysis')
+    # the verdicts of the first seconds are published before the player is done discovering; this
+    # side must already see the node's /diagnostics, or they are lost (volatile durability)
+    w.wait_matched(diag_sub)
     log = open(tmp_path / 'player.log', 'w')
     play = subprocess.Popen([sys.executable, '-m', 'bearing_twin.ros.player', str(bag), '--rate', '4',
                              '--wait-subscribers', '30'], env=w.env, stdout=log, stderr=subprocess.STDOUT)
@@ -127,6 +131,7 @@ def test_analysis_node_on_a_bag_replayed_by_the_player(tmp_path, ros_world):
     # the last hops of the bag are analysed once the player's last messages are in
     w.wait(lambda: len([s for s in statuses(diag, '/bearing') if 'verdict' in diag_values(s)]) >= 15,
            20.0, 'the verdicts of the whole bag')
+
     verdicts = [diag_values(s)['verdict'] for s in statuses(diag, '/bearing')
                 if 'verdict' in diag_values(s)]
     assert verdicts.count('outer_race') >= 0.8 * len(verdicts), verdicts
