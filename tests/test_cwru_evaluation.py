@@ -15,7 +15,7 @@ pytestmark = [pytest.mark.slow,          # the analysis of every record of the r
 # The 50 ms per 1 s of 50 kHz target is a speed figure: `bearing-twin evaluate` prints it (no timed test).
 # Measured with DetectorSettings() (docs/analysis.md): floors against regressions, not targets met.
 MEASURED_CORRECT = 22
-MEASURED_CONFIDENTLY_WRONG = 4   # B007_0, B007_1 (BPFO lines), OR014@6_1 (BPFI lines), IR028_1
+MEASURED_CONFIDENTLY_WRONG = 3   # B007_0, B007_1 (BPFO lines), OR014@6_1 (a BPFI line)
 
 
 @pytest.fixture(scope='module')

@@ -28,7 +28,7 @@ from bearing_twin.analysis.indicators import FAULT_TYPES, family_evidence
 from bearing_twin.analysis.kurtogram import fast_kurtogram
 from bearing_twin.analysis.order_tracking import angular_resample
 from bearing_twin.analysis.prewhitening import cepstrum_prewhiten, lpc_residual
-from bearing_twin.analysis.shaft_speed import refine_shaft_speed
+from bearing_twin.analysis.shaft_speed import SAME_SPEED_FRACTION, refine_shaft_speed
 from bearing_twin.analysis.significance import log_bonferroni, log_fisher, strength
 from bearing_twin.analysis.velocity import iso_zone, load_zone_table, velocity_rms_mm_s
 from bearing_twin.errors import UserError
@@ -165,7 +165,8 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
         details['speed'] = est.to_dict()
     ff = fault_frequencies(geometry, shaft_hz)
     max_f = min(settings.max_envelope_orders * shaft_hz, fs_an / 2)
-    spectra = _spectra(x, y, fs_an, ff, geometry, shaft_hz, max_f, settings, details)
+    speed = (shaft_hz, _speed_error(details, settings))
+    spectra = _spectra(x, y, fs_an, ff, geometry, speed, max_f, settings, details)
     verdict, confidence, lead, decades = _decide(spectra, x.size / fs_an, ff, settings, details)
     best = min(spectra, key=lambda s: s['lp'][lead])
     details['method'] = best['method']
@@ -200,23 +201,26 @@ def _order_track(x, fs_hz, shaft_hz, speed_signal, settings, details):
     return x, fs_hz, shaft_hz
 
 
-def _spectra(x, y, fs, ff, geometry, shaft_hz, max_f, settings, details):
-    """The three spectra, each with its families' evidence and p-values (own lines).
+def _spectra(x, y, fs, ff, geometry, speed, max_f, settings, details):
+    """The three spectra, each with its families' evidence and p-values (own lines); speed is
+    (shaft Hz, the fraction by which it may be off: _speed_error).
 
     A band of width B has a squared envelope whose noise spectrum falls linearly from 0 to B (the
     autocorrelation of a flat band): lines are tested only up to B / 2, where it is level within a
     factor of 2 across the local floor's window."""
     out = []
+    shaft_hz, speed_error = speed
     f, a = squared_envelope_spectrum(y, fs, None, max_f)
-    ev = family_evidence(f, a, geometry, shaft_hz, settings, max_f)
+    ev = family_evidence(f, a, geometry, shaft_hz, settings, max_f, speed_error)
     out.append(_entry(SPECTRA[0], (0.0, fs / 2), (f, a), ev))
     r = lpc_residual(x, fs)
     kg = _kurtogram_band(r, fs, ff, settings)
     details['kurtogram'] = {'band_hz': list(kg.band_hz), 'kurtosis': round(kg.kurtosis, 3)}
     f, a = squared_envelope_spectrum(r, fs, kg.band_hz, max_f)
-    ev = family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(kg.band_hz)))
+    ev = family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(kg.band_hz)),
+                         speed_error)
     out.append(_entry(SPECTRA[1], kg.band_hz, (f, a), ev))
-    summed = _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details)
+    summed = _band_sum(y, fs, ff, geometry, speed, max_f, settings, details)
     if summed is not None:
         out.append(summed)
     return out
@@ -247,7 +251,7 @@ def band_sum_bands(fs_hz, min_width_hz, settings=DetectorSettings()):
         lo = hi
 
 
-def _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details):
+def _band_sum(y, fs, ff, geometry, speed, max_f, settings, details):
     """Evidence of each family combined over disjoint bands of the pre-whitened signal (after the
     protrugram, Barszcz & Jablonski 2011: a fault rings every resonance its impacts reach, so its
     family recurs band after band, while a chance line or a discrete leftover does not). Disjoint bands
@@ -257,7 +261,8 @@ def _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details):
     if not bands:
         return None
     f, spectra = band_squared_envelope_spectra(y, fs, bands, max_f)
-    evs = [family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(b)))
+    shaft_hz, speed_error = speed
+    evs = [family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(b)), speed_error)
            for a, b in zip(spectra, bands)]
     lp = {t: log_fisher(ev[t].log_p_own for ev in evs if ev[t].n_own) for t in FAULT_TYPES}
     details['band_sum'] = {'bands_hz': [[round(lo, 1), round(hi, 1)] for lo, hi in bands],
@@ -269,6 +274,16 @@ def _band_sum(y, fs, ff, geometry, shaft_hz, max_f, settings, details):
     entry = _entry(SPECTRA[2], bands[i], (f, spectra[i]), evs[i])
     entry.update(lp=lp, all_evidence=evs, n_own={t: sum(ev[t].n_own for ev in evs) for t in FAULT_TYPES})
     return entry
+
+
+def _speed_error(details, settings):
+    """The fraction by which the shaft harmonics in the envelope may be off those of the speed used: a
+    speed read from the record (order tracking, or its own shaft comb) places them to the agreement of
+    the envelope's comb with the spectrum's (SAME_SPEED_FRACTION: the envelope's lines are modulation
+    products), a speed given from outside only to the speed tolerance."""
+    if details['order_tracked'] or details['speed']['refined']:
+        return SAME_SPEED_FRACTION
+    return settings.speed_tolerance_fraction
 
 
 def _refine_speed(x, y, fs, shaft_hz, settings):
@@ -288,8 +303,9 @@ def _min_band_hz(ff, settings):
 
 
 def _kurtogram_band(r, fs, ff, settings):
-    return fast_kurtogram(r, fs, settings.kurtogram_max_level, min_band_hz=_min_band_hz(ff, settings),
-                          max_hi_hz=settings.kurtogram_top_fraction * fs / 2)
+    kw = dict(min_band_hz=_min_band_hz(ff, settings), max_hi_hz=settings.kurtogram_top_fraction * fs / 2)
+    kg = fast_kurtogram(r, fs, settings.kurtogram_max_level, exclude_low_hz=settings.band_sum_lowest_hz, **kw)
+    return kg if np.isfinite(kg.kurtosis) else fast_kurtogram(r, fs, settings.kurtogram_max_level, **kw)
 
 
 def _decide(spectra, duration_s, ff, settings, details):

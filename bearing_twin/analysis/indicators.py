@@ -17,6 +17,7 @@ modulation is present in healthy bearings too (uneven rolling elements or cage, 
 bearings on one shaft), so it cannot tell a fault on its own.
 """
 from dataclasses import dataclass, field
+import bisect
 import math
 
 import numpy as np
@@ -27,6 +28,7 @@ from bearing_twin.model.bearing_geometry import fault_frequencies, fault_lines
 
 FAULT_TYPES = ('outer_race', 'inner_race', 'rolling_element')
 CAGE_HARMONICS = 3   # FTF x 1..3: below the shaft line's neighbourhood, and far from n x FTF = BPFO
+SHAFT_LINE_BINS = 2.0   # a shaft harmonic read from the record's comb lies within this many SES bins
 
 
 @dataclass(frozen=True)
@@ -119,15 +121,15 @@ def _highest_peak(amp, i0, i1):
     """Index of the highest local maximum of amp in [i0, i1) (compared with the bins on either side,
     also outside the window), or None: a window on the flank of a stronger line outside it holds no
     line of its own, however high that flank stands over the floor."""
-    j0, j1 = max(i0 - 1, 0), min(i1 + 1, amp.size)
-    seg = amp[j0:j1]
-    inner = np.arange(i0 - j0, i1 - j0)
-    left = np.where(inner > 0, seg[np.maximum(inner - 1, 0)], -np.inf)
-    right = np.where(inner < seg.size - 1, seg[np.minimum(inner + 1, seg.size - 1)], -np.inf)
-    peaks = inner[(seg[inner] >= left) & (seg[inner] >= right)]
+    seg = np.empty(i1 - i0 + 2)
+    seg[0] = amp[i0 - 1] if i0 >= 1 else -np.inf
+    seg[-1] = amp[i1] if i1 < amp.size else -np.inf
+    mid = seg[1:-1]
+    mid[:] = amp[i0:i1]
+    peaks = np.flatnonzero((mid >= seg[:-2]) & (mid >= seg[2:]))
     if peaks.size == 0:
         return None
-    return j0 + int(peaks[np.argmax(seg[peaks])])
+    return i0 + int(peaks[np.argmax(mid[peaks])])
 
 
 def _first_at_or_above(v, f0, df, n):
@@ -159,11 +161,12 @@ def _search(freq, amp, f0, fault, settings, floor_w, top):
 
 
 def other_lines(lines, ff, shaft_hz, fault, top_hz):
-    """Frequencies that do not tell this family from another: shaft harmonics, and every other
-    family's harmonics with their first sidebands (shaft rate for the races: an inner-race spall turns
-    with the shaft, an outer-race response is modulated by the rotating load; cage rate for a rolling
-    element)."""
-    others = [m * shaft_hz for m in range(1, int(top_hz / shaft_hz) + 2)]
+    """The other families' lines, which do not tell this family from them: their harmonics and first
+    sidebands (shaft rate for the races: an inner-race spall turns with the shaft, an outer-race
+    response is modulated by the rotating load; cage rate for a rolling element). Not the second
+    sidebands: with their 1 % windows, five lines per harmonic of each other family would hide a
+    third of the spectrum."""
+    others = []
     for t in FAULT_TYPES:
         if t != fault:
             base = lines[t]['harmonics'][0]
@@ -173,9 +176,16 @@ def other_lines(lines, ff, shaft_hz, fault, top_hz):
     return np.asarray(others)
 
 
-def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None):
-    """FamilyEvidence of every fault type in the spectrum (freq, amp); lines above top_hz untested."""
+def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None, speed_error_fraction=None):
+    """FamilyEvidence of every fault type in the spectrum (freq, amp); lines above top_hz untested.
+
+    speed_error_fraction: how far shaft_hz may be off (default settings.speed_tolerance_fraction, a
+    speed given from outside). A line further than that fraction of its frequency, and than
+    SHAFT_LINE_BINS bins, from every shaft harmonic is none of them."""
     ff = fault_frequencies(geometry, shaft_hz)
+    if speed_error_fraction is None:
+        speed_error_fraction = settings.speed_tolerance_fraction
+    df = float(freq[1] - freq[0])
     lines = {t: fault_lines(geometry, shaft_hz, t, settings.n_harmonics) for t in FAULT_TYPES}
     floor_w = settings.floor_half_width_orders * shaft_hz
     out = {}
@@ -187,10 +197,10 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None):
             c = k * first.found_hz
             harmonics.append(measure_line(freq, amp, c, settings.harmonic_tolerance_fraction * c, floor_w,
                                           top_hz))
-        others = other_lines(lines, ff, shaft_hz, fault, harmonics[-1].found_hz * 1.1)
-
-        def ambiguous(f, others=others):
-            return bool(np.any(np.abs(f - others) <= settings.ambiguity_fraction * f))
+        top = harmonics[-1].found_hz * 1.1
+        others = other_lines(lines, ff, shaft_hz, fault, top)
+        ambiguous = _ambiguity_test(others, shaft_hz, SHAFT_LINE_BINS * df,
+                                    speed_error_fraction, settings.ambiguity_fraction)
 
         # A harmonic that coincides with a line of another family (or a shaft harmonic) cannot tell
         # the two apart (2 x BPFI and 3 x BPFO of a 6205 are 0.8 % apart); its sidebands then neither.
@@ -215,6 +225,21 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None):
         ev.log_p_support = log_fisher(ln.log_p for ln in ev.support_lines())
         out[fault] = ev
     return out
+
+
+def _ambiguity_test(others, shaft_hz, shaft_abs_hz, shaft_frac, other_frac):
+    """f -> True where f is within max(shaft_abs_hz, shaft_frac f) of a shaft harmonic or within
+    other_frac f of one of the lines in others (this runs for every line tested: a bisection, not an
+    array comparison)."""
+    ref = sorted(float(v) for v in others)
+
+    def ambiguous(f):
+        m = max(1, round(f / shaft_hz))
+        if abs(f - m * shaft_hz) <= max(shaft_abs_hz, shaft_frac * f):
+            return True
+        i = bisect.bisect_left(ref, f * (1.0 - other_frac))
+        return i < len(ref) and ref[i] <= f * (1.0 + other_frac)
+    return ambiguous
 
 
 def _cage_lines(freq, amp, ftf, floor_w, ambiguous, settings, top_hz):

@@ -9,6 +9,7 @@ Antoni's filter-bank recursion. Spectral kurtosis of a complex envelope c: E|c|^
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.fft
 
 
 @dataclass(frozen=True)
@@ -19,11 +20,12 @@ class Kurtogram:
     kurtosis: float           # its value
 
 
-def band_kurtosis(X, fs_hz, n, n_bands, min_bins=8):
+def band_kurtosis(X, fs_hz, n, n_bands, min_bins=8, wanted=None):
     """Spectral kurtosis of n_bands equal bands of [0, fs/2] from the one-sided spectrum X of n samples.
 
     Returns an array (n_bands, 3) of lo_hz, hi_hz, kurtosis; bands narrower than min_bins FFT bins
-    get kurtosis nan (too few envelope samples to estimate it).
+    get kurtosis nan (too few envelope samples to estimate it), and so do those that wanted (a function
+    of that array's edges giving a mask of the bands wanted) does not want.
     """
     n_pos = X.size
     width = n_pos // n_bands
@@ -32,14 +34,15 @@ def band_kurtosis(X, fs_hz, n, n_bands, min_bins=8):
     edges = np.arange(n_bands + 1) * width
     out[:, 0] = edges[:-1] * df
     out[:, 1] = edges[1:] * df
-    if width < min_bins:
+    keep = np.ones(n_bands, bool) if wanted is None else wanted(out)
+    if width < min_bins or not keep.any():
         return out
-    c = np.fft.ifft(X[:n_bands * width].reshape(n_bands, width), axis=1)
+    c = scipy.fft.ifft(X[:n_bands * width].reshape(n_bands, width)[keep], axis=1)
     p = np.abs(c) ** 2
     m2 = p.mean(axis=1)
     m4 = (p * p).mean(axis=1)
     with np.errstate(invalid='ignore', divide='ignore'):
-        out[:, 2] = np.where(m2 > 0, m4 / (m2 * m2) - 2.0, np.nan)
+        out[keep, 2] = np.where(m2 > 0, m4 / (m2 * m2) - 2.0, np.nan)
     return out
 
 
@@ -52,24 +55,29 @@ def fast_kurtogram(x, fs_hz, max_level=6, min_band_hz=0.0, exclude_low_hz=0.0, m
     the lowest band carries shaft-rate mechanics, not resonance bursts), max_hi_hz (bands reaching
     above this are not candidates: near Nyquist the anti-alias filter's roll-off leaves a whitened
     signal of noise and aliased spikes whose kurtosis means nothing).
-    Returns a :class:`Kurtogram`; band_hz is the candidate band of largest kurtosis.
+    Returns a :class:`Kurtogram`; band_hz is the candidate band of largest kurtosis; rows holding no
+    candidate band have kurtosis nan.
     """
     x = np.asarray(x, dtype=float)
     n = x.size
-    X = np.fft.rfft(x - x.mean())[:-1] if n % 2 == 0 else np.fft.rfft(x - x.mean())
+    X = scipy.fft.rfft(x - x.mean())[:-1] if n % 2 == 0 else scipy.fft.rfft(x - x.mean())
+    top = fs_hz / 2 if max_hi_hz is None else max_hi_hz
+
+    def candidate(r):
+        return (r[:, 1] - r[:, 0] >= min_band_hz) & (r[:, 0] >= exclude_low_hz) & (r[:, 1] <= top + 1e-9)
+
+    # Rows without a candidate band are left nan: their kurtosis would decide nothing.
     levels, rows = [], []
     for level in range(max_level + 1):
         levels.append(float(level))
-        rows.append(band_kurtosis(X, fs_hz, n, 2 ** level))
+        rows.append(band_kurtosis(X, fs_hz, n, 2 ** level, wanted=candidate))
         if level >= 1 and level + 0.6 <= max_level:
             levels.append(level + 0.6)
-            rows.append(band_kurtosis(X, fs_hz, n, 3 * 2 ** (level - 1)))
+            rows.append(band_kurtosis(X, fs_hz, n, 3 * 2 ** (level - 1), wanted=candidate))
     levels = np.asarray(levels)
     best, best_k = (0.0, fs_hz / 2), -np.inf
     for r in rows:
-        top = fs_hz / 2 if max_hi_hz is None else max_hi_hz
-        ok = ((r[:, 1] - r[:, 0] >= min_band_hz) & (r[:, 0] >= exclude_low_hz) & (r[:, 1] <= top + 1e-9)
-              & np.isfinite(r[:, 2]))
+        ok = candidate(r) & np.isfinite(r[:, 2])
         if ok.any():
             i = np.flatnonzero(ok)[np.argmax(r[ok, 2])]
             if r[i, 2] > best_k:

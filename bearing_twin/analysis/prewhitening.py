@@ -4,6 +4,7 @@ Gear, shaft and electrical lines are stationary sinusoids; bearing impacts are r
 (cyclostationary) bursts. Flattening the spectrum leaves the impulsive part to dominate the envelope.
 """
 import numpy as np
+import scipy.fft
 import scipy.linalg
 import scipy.signal
 
@@ -19,11 +20,11 @@ def cepstrum_prewhiten(x, fs_hz):
     """
     _check_fs(fs_hz)
     x = np.asarray(x, dtype=float)
-    X = np.fft.rfft(x - x.mean())
+    X = scipy.fft.rfft(x - x.mean())
     mag = np.abs(X)
     # Bins of zero magnitude (DC after mean removal) have no phase to keep.
     floor = 1e-12 * (mag.max() if mag.size and mag.max() > 0 else 1.0)
-    y = np.fft.irfft(np.where(mag > floor, X / np.maximum(mag, floor), 0.0), n=x.size)
+    y = scipy.fft.irfft(np.where(mag > floor, X / np.maximum(mag, floor), 0.0), n=x.size)
     rms = np.sqrt(np.mean(y * y))
     return y / rms if rms > 0 else y
 
@@ -41,7 +42,10 @@ def lpc_residual(x, fs_hz, order=None):
         order = int(min(100, max(8, round(1e-3 * fs_hz))))
     if x.size <= 4 * order:
         raise ValueError(f'signal of {x.size} samples too short for an AR model of order {order}')
-    r = scipy.signal.correlate(x, x, mode='full', method='fft')[x.size - 1:x.size + order] / x.size
+    # Autocorrelation at lags 0..order: zero padding by order keeps them free of wrap-around.
+    nfft = scipy.fft.next_fast_len(x.size + order + 1, real=True)
+    spec = scipy.fft.rfft(x, nfft)
+    r = scipy.fft.irfft(spec.real ** 2 + spec.imag ** 2, nfft)[:order + 1] / x.size
     a = scipy.linalg.solve_toeplitz(r[:order], r[1:order + 1])
     return scipy.signal.lfilter(np.concatenate(([1.0], -a)), [1.0], x)
 

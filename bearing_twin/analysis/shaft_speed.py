@@ -17,6 +17,7 @@ only), and where the envelope reads a speed of its own, the envelope must suppor
 given speed stands.
 """
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 import scipy.fft
@@ -82,10 +83,15 @@ def acceleration_spectrum(x, fs_hz, max_hz, pad=4):
     exact-bin lookups), up to max_hz."""
     x = np.asarray(x, dtype=float)
     n = scipy.fft.next_fast_len(pad * x.size, real=True)
-    spec = np.abs(scipy.fft.rfft((x - x.mean()) * np.hanning(x.size), n))
+    spec = np.abs(scipy.fft.rfft((x - x.mean()) * _hann(x.size), n))
     freq = np.arange(spec.size) * (fs_hz / n)
     keep = freq <= max_hz
     return freq[keep], spec[keep]
+
+
+@functools.lru_cache(maxsize=8)
+def _hann(n):
+    return np.hanning(n)
 
 
 def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fraction,
@@ -114,8 +120,7 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
         return SpeedEstimate(shaft_hz, nan, nan, shaft_hz, False)
     i = int(np.argmax(score))
     s_hz = float(cands[i])
-    lit = lines[i] >= COMB_LINE_DB
-    refined = bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)
+    refined = is_shaft_comb(lines[i])
     # The envelope's reading: its best comb among those whose first harmonic stands out (a fault
     # family's sidebands can outscore the shaft's comb there, but not on its fundamental).
     e_score = np.where(e_lines[:, 0] >= COMB_LINE_DB, e_score, 0.0) if e_score.size else e_score
@@ -135,3 +140,10 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
                     and abs(s_hz - shaft_hz) > SAME_SPEED_FRACTION * shaft_hz)
         refined = bool(supported and not outvoted)
     return SpeedEstimate(shaft_hz, s_hz, e_hz, s_hz if refined else shaft_hz, refined)
+
+
+def is_shaft_comb(lines_db):
+    """A comb (dB of its harmonics over the floor) lit like a shaft's: its first SHAFT_LOW_HARMONICS
+    harmonics and SHAFT_LIT_FRACTION of all stand COMB_LINE_DB over the floor."""
+    lit = np.asarray(lines_db) >= COMB_LINE_DB
+    return bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)

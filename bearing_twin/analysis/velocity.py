@@ -2,6 +2,7 @@
 import functools
 
 import numpy as np
+import scipy.fft
 
 from bearing_twin.errors import UserError
 from bearing_twin.resources import load_yaml, config_dir
@@ -15,8 +16,8 @@ def velocity_rms_mm_s(accel_m_s2, fs_hz, band_hz=(10.0, 1000.0)):
     """
     a = np.asarray(accel_m_s2, dtype=float)
     n = a.size
-    A = np.fft.rfft(a - a.mean())
-    f = np.fft.rfftfreq(n, 1.0 / fs_hz)
+    A = scipy.fft.rfft(a - a.mean())
+    f = scipy.fft.rfftfreq(n, 1.0 / fs_hz)
     m = (f >= band_hz[0]) & (f <= min(band_hz[1], fs_hz / 2))
     if not m.any():
         return 0.0
