@@ -80,9 +80,12 @@ def test_bridge_follows_the_twin_of_its_own_namespace_only(tmp_path, monkeypatch
             bridges = [start_bridge(tmp_path / 'mine.rrd', env, tmp_path / 'mine.log', ns),
                        start_bridge(tmp_path / 'root.rrd', env, tmp_path / 'root.log')]
             procs = nodes.procs + bridges
-            # the namespaced bridge has logged two verdicts; the root one is up and has seen no vibration
-            probe.spin_until(lambda: int(probe.value(f'{ns}/rerun_bridge', 'verdicts')) >= 2, 90,
-                             'two verdicts logged by the namespaced bridge', procs)
+            # the namespaced bridge has logged two verdicts and vibration (DDS matches each of its
+            # subscriptions on its own: the verdicts may come first); the root one is up and has seen
+            # no vibration
+            probe.spin_until(lambda: int(probe.value(f'{ns}/rerun_bridge', 'verdicts')) >= 2
+                             and int(probe.value(f'{ns}/rerun_bridge', 'vibration_messages')) > 0, 90,
+                             'two verdicts and vibration logged by the namespaced bridge', procs)
             probe.spin_until(lambda: probe.value('/rerun_bridge', 'vibration_messages') == '0', 30,
                              'a status of the root bridge', procs)
             assert [stop_bridge(b) for b in bridges] == [0, 0]
