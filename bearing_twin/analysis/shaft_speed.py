@@ -120,7 +120,8 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
         return SpeedEstimate(shaft_hz, nan, nan, shaft_hz, False)
     i = int(np.argmax(score))
     s_hz = float(cands[i])
-    refined = is_shaft_comb(lines[i])
+    lit = lines[i] >= COMB_LINE_DB
+    refined = bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)
     # The envelope's reading: its best comb among those whose first harmonic stands out (a fault
     # family's sidebands can outscore the shaft's comb there, but not on its fundamental).
     e_score = np.where(e_lines[:, 0] >= COMB_LINE_DB, e_score, 0.0) if e_score.size else e_score
@@ -140,10 +141,3 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
                     and abs(s_hz - shaft_hz) > SAME_SPEED_FRACTION * shaft_hz)
         refined = bool(supported and not outvoted)
     return SpeedEstimate(shaft_hz, s_hz, e_hz, s_hz if refined else shaft_hz, refined)
-
-
-def is_shaft_comb(lines_db):
-    """A comb (dB of its harmonics over the floor) lit like a shaft's: its first SHAFT_LOW_HARMONICS
-    harmonics and SHAFT_LIT_FRACTION of all stand COMB_LINE_DB over the floor."""
-    lit = np.asarray(lines_db) >= COMB_LINE_DB
-    return bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)
