@@ -10,14 +10,14 @@ import scipy.io
 
 from bearing_twin.analysis.synthetic import impulse_train_signal
 from bearing_twin.cli.main import main
-from bearing_twin.model.bearing_geometry import bearing_by_designation
+from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_geometry
 
 FS = 12000.0
 CWRU_FE = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cwru_fe'
 
 
-def _labelled_folder(tmp_path, bearing='6203'):
-    g = bearing_by_designation(bearing)
+def _labelled_folder(tmp_path, bearing='6203', geometry=None):
+    g = geometry or bearing_by_designation(bearing)
     rows = []
     cases = [('outer_race', 'outer'), ('inner_race', 'inner'), ('healthy', 'normal'),
              ('outer_race', 'outer_race'), ('healthy', 'normal')]
@@ -29,11 +29,36 @@ def _labelled_folder(tmp_path, bearing='6203'):
                                            f'X{i:03d}RPM': np.array([[29.0 * 60]])})
         rows.append({'file': name, 'fault': label, 'fs_hz': FS, 'rpm': '', 'rpm_nominal': 1740,
                      'channel': 'FE', 'bearing': bearing})
+        if geometry is not None:
+            rows[-1]['geometry'] = GEOMETRY_TEXT
     with open(tmp_path / 'catalog.csv', 'w', newline='') as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     return tmp_path
+
+
+# a bearing not in msg_config/params/bearings.yaml: 8 rolling elements of 0.235 in on a 1.245 in pitch,
+# contact angle 0 (the MFPT Society's bearing-fault data set)
+GEOMETRY_TEXT = '8,5.969,31.623,0'
+
+
+@pytest.mark.slow
+def test_a_bearing_outside_the_table_by_geometry_column_and_option(tmp_path, capsys):
+    """Catalog column `geometry` and `--geometry` both give the bearing: its faults are located there,
+    while the 6205's fault frequencies (the default) would not fit them."""
+    g = parse_geometry(GEOMETRY_TEXT)
+    d = _labelled_folder(tmp_path, bearing='', geometry=g)
+    assert main(['evaluate', str(d), '--no-timing', '--json']) == 0
+    assert json.loads(capsys.readouterr().out)['counts']['correct_location'] == 3
+    text = (d / 'catalog.csv').read_text().replace(f'"{GEOMETRY_TEXT}"', '')
+    (d / 'catalog.csv').write_text(text)
+    assert main(['evaluate', str(d), '--no-timing', '--json']) == 0
+    assert json.loads(capsys.readouterr().out)['counts']['correct_location'] < 3      # read as a 6205
+    assert main(['evaluate', str(d), '--no-timing', '--json', '--geometry', GEOMETRY_TEXT]) == 0
+    assert json.loads(capsys.readouterr().out)['counts']['correct_location'] == 3
+    assert main(['evaluate', str(d), '--no-timing', '--geometry', '8,5.9']) == 2
+    assert 'geometry' in capsys.readouterr().err
 
 
 @pytest.mark.slow

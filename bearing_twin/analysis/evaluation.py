@@ -15,7 +15,7 @@ import numpy as np
 from bearing_twin.errors import UserError
 from bearing_twin.analysis.detector import DetectorSettings, VERDICTS, diagnose
 from bearing_twin.io.recordings import load_signal
-from bearing_twin.model.bearing_geometry import bearing_by_designation
+from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_geometry
 
 CWRU_LABELS = {'inner': 'inner_race', 'outer': 'outer_race', 'ball': 'rolling_element', 'normal': 'healthy'}
 CONFIDENT = 0.5
@@ -106,12 +106,14 @@ def _label(value, where):
     return label
 
 
-def catalog_records(directory, window_s=1.0, channel=None, bearing=None):
+def catalog_records(directory, window_s=1.0, channel=None, bearing=None, geometry=None):
     """(name, signal, fs, shaft_hz, geometry, label) of every record of directory's catalog.csv.
 
     Columns: file, fault (normal/inner/outer/ball or the verdict names), fs_hz, rpm or rpm_nominal,
-    and optionally channel and bearing (designation in msg_config/params/bearings.yaml); channel and
-    bearing given here override the catalog's. The speed is the catalog's rpm where given, else the
+    and optionally channel, bearing (designation in msg_config/params/bearings.yaml) and geometry
+    ('n,d,D,alpha': elements, element and pitch diameter in mm, contact angle in degrees, for a bearing
+    not in that table); channel, bearing and geometry (a BearingGeometry) given here override the
+    catalog's, a geometry any bearing. The speed is the catalog's rpm where given, else the
     file's own speed signal, else rpm_nominal. Healthy records are cut into window_s windows, each one
     record (a monitoring system judges windows, and a false alarm is one window called faulty).
     """
@@ -128,9 +130,10 @@ def catalog_records(directory, window_s=1.0, channel=None, bearing=None):
     geometries = {}
     for row in rows:
         label = _label(row['fault'], f'{cat} row {row["file"]}')
-        name = bearing or row.get('bearing') or '6205'
+        name = _bearing_of(row, bearing, geometry)
         if name not in geometries:
-            geometries[name] = bearing_by_designation(name)
+            geometries[name] = geometry or (parse_geometry(name) if ',' in name else
+                                            bearing_by_designation(name))
         rpm = row.get('rpm') or row.get('rpm_nominal')
         rec = load_signal(directory / row['file'], channel=channel or row.get('channel') or None,
                           fs=float(row['fs_hz']), rpm=float(rpm) if rpm else None)
@@ -143,6 +146,15 @@ def catalog_records(directory, window_s=1.0, channel=None, bearing=None):
                        rec.signal[i * n:(i + 1) * n], rec.fs_hz, rec.shaft_hz, geometries[name], label)
         else:
             yield row['file'], rec.signal, rec.fs_hz, rec.shaft_hz, geometries[name], label
+
+
+def _bearing_of(row, bearing, geometry):
+    """The key of the record's geometry: the one given, else the catalog's geometry or bearing column."""
+    if geometry is not None:
+        return geometry.name
+    if bearing:
+        return bearing
+    return (row.get('geometry') or '').strip() or row.get('bearing') or '6205'
 
 
 def cwru_records(directory, window_s=1.0):

@@ -14,8 +14,12 @@ def add_arguments(p, default_dir=None):
                        help=f'folder with the recordings and catalog.csv (default {default_dir})')
     p.add_argument('--channel', default=None, help='channel of every record (DE, FE, BA, ...; default: the '
                    "catalog's channel column)")
-    p.add_argument('--bearing', default=None, help="bearing of every record (default: the catalog's bearing "
-                   'column, else 6205)')
+    g = p.add_mutually_exclusive_group()
+    g.add_argument('--bearing', default=None, help="bearing of every record (default: the catalog's geometry "
+                   'or bearing column, else 6205)')
+    g.add_argument('--geometry', default=None, metavar='n,d,D,alpha',
+                   help='geometry of every record: elements, element and pitch diameter (mm), contact angle '
+                        '(deg), for a bearing not in msg_config/params/bearings.yaml')
     p.add_argument('--pfa', type=float, default=None,
                    help='false-alarm probability per record of the fault flags (default 1e-3)')
     p.add_argument('--window-s', type=float, default=1.0, help='window length for the healthy records (s)')
@@ -39,7 +43,9 @@ def run(args):
         raise UserError(f'--speed-error {args.speed_error}: must be between -0.2 and 0.2')
     settings = DetectorSettings() if args.pfa is None else replace(DetectorSettings(), pfa=args.pfa)
     k = 1.0 + args.speed_error
-    records = catalog_records(args.directory, args.window_s, args.channel, args.bearing)
+    from bearing_twin.model.bearing_geometry import parse_geometry
+    geometry = parse_geometry(args.geometry) if args.geometry else None
+    records = catalog_records(args.directory, args.window_s, args.channel, args.bearing, geometry)
     ev = evaluate(((name, x, fs, shaft * k, geom, label) for name, x, fs, shaft, geom, label in records),
                   settings)
     timing = None if args.no_timing else timing_ms_per_second()
