@@ -15,6 +15,7 @@
     seed: -1                      # -1: simulation.seed of the configuration
     sample_rate_hz: 0.0           # 0: simulation.sample_rate_hz of the configuration (50 kHz by default)
     # faults: one string each, location [shape] [length_mm=..] [angle_deg=..] [depth_mm=..] [element_index=..]
+    #   [depth_scatter=..]
     # (not given: the scenario's faults). Changeable at run time: ros2 param set /twin_node faults "['outer_race']"
     faults: ['outer_race parabolic length_mm=1.0 angle_deg=270']
     # --- run-time operating point (also the cmd/speed and cmd/load topics)

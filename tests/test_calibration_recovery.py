@@ -114,3 +114,28 @@ def test_effective_contact_angle_recovers_the_angle_of_a_shifted_line(fault, key
     alpha = effective_contact_angle(g, fault, fault_frequencies(g, 30.0)[key], found)
     assert math.degrees(alpha) == pytest.approx(8.0, abs=0.01)
     assert effective_contact_angle(g, fault, 100.0, 100.0) is None
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(600)
+@pytest.mark.parametrize('true_scatter', [0.0, 2.0])
+def test_depth_scatter_recovered_from_the_twins_own_output(true_scatter):
+    """A 'recording' made by the twin (seed 1) with regular or irregular impacts, seen through a path
+    with a background, scored as calibrate scores it against twins of every candidate scatter (seed 0,
+    so no realisation is matched sample for sample): the regular one is kept regular, the irregular
+    one is given its own scatter back (measured: best scores 0.01 and 0.38, the neighbours' 3.2 and 2.6)."""
+    from bearing_twin.analysis.detector import DetectorSettings, diagnose
+    from bearing_twin.calibration.fit import SCATTERS, SEARCH_S, Record, _Target, most_regular
+    fault = lambda s: _fault_entry('outer_race', 'parabolic', 0.3e-3, 270.0, s)   # noqa: E731
+    data = twin_data('6205', SHAFT_HZ, FS, fault(true_scatter))
+    data['simulation']['seed'] = 1
+    y = synthesize(simulate(data, SEARCH_S), TRUE_PATH, TRUE_BG, FS)
+    cfg = load_config(data=data)
+    d = diagnose(y, FS, SHAFT_HZ, cfg.geometry)
+    assert d.verdict == 'outer_race'
+    rec = Record('twin', y, FS, SHAFT_HZ, d.verdict, 'faulty', 'outer_race', d)
+    target = _Target(rec, cfg.geometry, TRUE_BG, DetectorSettings(), SEARCH_S)
+    scores = {s: target.evaluate(simulate(twin_data('6205', SHAFT_HZ, FS, fault(s)), SEARCH_S))[0]
+              for s in SCATTERS}
+    chosen = most_regular(scores)
+    assert chosen == true_scatter, scores

@@ -44,6 +44,8 @@ MIN_RECORD_S = 1.0
 BEARING_STEP_S = 5e-6            # the twin's bearing step, as its default at 50 kHz
 SIZE_GRID = 5
 SLIPS_RAD = (0.002, 0.02)        # the twin's default random slip per ball and pass, and ten times it
+SCATTERS = (0.0, 0.5, 1.0, 2.0, 4.0)   # depth scatter per encounter (faults.py): from identical impacts
+                                 # to half of them reaching under a sixteenth of the depth
 SEARCH_SHAPES = ('rectangular', 'parabolic')   # a step edge, and the smoothest entry
 SIZE_LOWEST_M = 0.01e-3
 SIZE_TOP_FRACTION = 0.9          # of the rolling element's diameter
@@ -376,8 +378,11 @@ def _background_beyond_twin(h_sig, fs, sim_healthy, path, bg):
                             band_rms_m_s2=tuple(float(r) for r in rms))
 
 
-def _fault_entry(loc, shape, length_m, angle_deg):
-    return {'location': loc, 'shape': shape, 'length_mm': round(length_m * 1e3, 5), 'angle_deg': angle_deg}
+def _fault_entry(loc, shape, length_m, angle_deg, scatter=0.0):
+    out = {'location': loc, 'shape': shape, 'length_mm': round(length_m * 1e3, 5), 'angle_deg': angle_deg}
+    if scatter:
+        out['depth_scatter'] = float(scatter)
+    return out
 
 
 def effective_contact_angle(geometry, fault_type, expected_hz, found_hz):
@@ -416,43 +421,57 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
     grid = np.geomspace(lo, hi, SIZE_GRID)
     cache = {}
 
-    def score(shape, slip, length, tgt=search):
-        key = (shape, slip, round(float(length), 9), tgt is search)
+    def score(shape, slip, length, scatter=0.0, tgt=search):
+        key = (shape, slip, round(float(length), 9), scatter, tgt is search)
         if key not in cache:
-            data = twin_data(bearing, rec.shaft_hz, rec.fs_hz, _fault_entry(loc, shape, length, angle),
-                             alpha, slip)
+            data = twin_data(bearing, rec.shaft_hz, rec.fs_hz,
+                             _fault_entry(loc, shape, length, angle, scatter), alpha, slip)
             sim = simulate(data, tgt.duration)
             cache[key] = (tgt.evaluate(sim), data, sim)
-            tick(1, f'{shape} {length * 1e3:.3f} mm slip {slip:g}')
+            tick(1, f'{shape} {length * 1e3:.3f} mm slip {slip:g} scatter {scatter:g}')
         return cache[key]
 
     results = {(s, sl, L): score(s, sl, L)[0][0] for s in SEARCH_SHAPES for sl in SLIPS_RAD for L in grid}
     shape, slip, length = min(results, key=results.get)
+    # how irregular the impacts are, at the best shape and slip, each scatter with its best size
+    # (irregular impacts of one spall are weaker on average)
+    by_size = {sc: {L: score(shape, slip, L, sc)[0][0] for L in grid} for sc in SCATTERS}
+    scatter = most_regular({sc: min(v.values()) for sc, v in by_size.items()})
+    length = min(by_size[scatter], key=by_size[scatter].get)
+    best = by_size[scatter][length]
     i = int(np.flatnonzero(grid == length)[0])
     a, b = math.log(grid[max(0, i - 1)]), math.log(grid[min(grid.size - 1, i + 1)])
-    opt = minimize_scalar(lambda u: score(shape, slip, math.exp(u))[0][0], bounds=(a, b), method='bounded',
-                          options={'xatol': 0.05, 'maxiter': 6})
-    length = math.exp(opt.x) if opt.fun < results[(shape, slip, length)] else length
+    opt = minimize_scalar(lambda u: score(shape, slip, math.exp(u), scatter)[0][0], bounds=(a, b),
+                          method='bounded', options={'xatol': 0.05, 'maxiter': 6})
+    length = math.exp(opt.x) if opt.fun < best else length
     if length <= lo * 1.05 or length >= hi / 1.05:
         raise UserError(f'{_name(rec.file)}: the {loc} spall size hit its bound ({length * 1e3:.3f} mm; '
                         f'allowed {lo * 1e3:g}-{hi * 1e3:.3g} mm): '
                         'the record does not look like such a spall '
                         'of this bearing')
-    (j, pf, fig, y, bg), data, sim = score(shape, slip, length, target)
-    # size uncertainty: the span of evaluated sizes (this shape and slip) whose search score lies within
-    # 1 (one target tolerance) of the best
-    sizes = sorted((L, v[0][0]) for (s, sl, L, srch), v in cache.items()
-                   if s == shape and sl == slip and srch)
+    (j, pf, fig, y, bg), data, sim = score(shape, slip, length, scatter, target)
+    # size uncertainty: the span of evaluated sizes (this shape, slip and scatter) whose search score
+    # lies within 1 (one target tolerance) of the best
+    sizes = sorted((L, v[0][0]) for (s, sl, L, sc, srch), v in cache.items()
+                   if s == shape and sl == slip and sc == scatter and srch)
     j_min = min(v for _, v in sizes)
     ok = [L for L, v in sizes if v <= j_min + 1.0]
     size_factor = math.sqrt(max(ok) / min(ok)) if len(ok) > 1 else None
     spectra = {'bins_hz': pf.bins_hz, 'recorded_db': pf.recorded_db, 'model_db': pf.model_db}
     params = {'faults.0.length_mm': length * 1e3, 'faults.0.shape': shape, 'faults.0.angle_deg': angle,
-              'simulation.slip_rad': slip, 'fault_score': j}
+              'faults.0.depth_scatter': scatter, 'simulation.slip_rad': slip, 'fault_score': j}
     if alpha is not None:
         params['bearing.contact_angle_deg (effective)'] = math.degrees(alpha)
     unc = {'faults.0.length_mm': size_factor}
     return data, pf, bg, fig, pf.residual_db, spectra, params, unc
+
+
+def most_regular(score_by_scatter):
+    """The smallest depth scatter whose score lies within 1 (one target tolerance) of the best: closer
+    scores do not tell the scatters apart (a long deep spall unloads its balls whatever the scatter),
+    and then the paper's regular impacts, or the least irregular ones, are kept."""
+    best = min(score_by_scatter.values())
+    return min(sc for sc, v in score_by_scatter.items() if v <= best + 1.0)
 
 
 def _quality_warnings(fig, resid, faulty):

@@ -13,7 +13,7 @@ from bearing_twin.model.config import OPERATING, PARAM_KINDS, SIMULATION
 from bearing_twin.model.params import MotorParams, SensorParams, StructureParams
 from bearing_twin.resources import load_param_set
 
-FAULT_KEYS = ('location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index')
+FAULT_KEYS = ('location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index', 'depth_scatter')
 NO_FAULT = 'none'
 SECTION_FIELDS = {
     'motor': {f.name for f in fields(MotorParams)},

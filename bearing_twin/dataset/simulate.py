@@ -59,7 +59,8 @@ def segment_rows(run, cfg, twin, out):
                        f'fault{i}_length_m': f.length_m, f'fault{i}_angle_rad': f.angle_rad,
                        f'fault{i}_depth_m': f.depth(geometry),
                        f'fault{i}_angular_width_rad': f.angular_width(geometry),
-                       f'fault{i}_element_index': f.element_index})
+                       f'fault{i}_element_index': f.element_index,
+                       f'fault{i}_depth_scatter': f.depth_scatter})
     for kind, name in run['param_sets'].items():
         common[f'{kind}.set'] = name
     for section in PARAM_SECTIONS:

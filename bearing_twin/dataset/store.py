@@ -108,7 +108,8 @@ def write_manifest(out_dir, runs):
 
 
 LEADING = ('run_id', 'run_index', 'segment_index', 'label', 'fault_count', 'max_spall_length_m')
-FAULT_FIELDS = ('location', 'shape', 'length_m', 'angle_rad', 'depth_m', 'angular_width_rad', 'element_index')
+FAULT_FIELDS = ('location', 'shape', 'length_m', 'angle_rad', 'depth_m', 'angular_width_rad', 'element_index',
+                'depth_scatter')
 FREQUENCIES = ('shaft_hz', 'bpfo_hz', 'bpfi_hz', 'bsf_hz', 'ftf_hz', 'fault_frequency_hz')
 LOCATION = ('signal_file', 'start_sample', 'stop_sample', 'start_s', 'duration_s', 'sample_rate_hz',
             'run_duration_s', 'seed', 'healthy_numerics')

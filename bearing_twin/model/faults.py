@@ -6,6 +6,11 @@ circumference. Depth: at most Eq. (49), h = d/2 - sqrt(d^2/4 - s^2/4), the depth
 reach into a gap of length s. Profiles are normalised to u in [0, 1] across the spall:
 rectangular 1, triangular 1 - |2u - 1| (Eqs 46-47), parabolic 4u(1 - u) (Eq. 48 with the sign that
 removes material; the printed one makes a bump, docs/model.md).
+
+Depth scatter (not in the paper): a real spall's floor and edges are irregular and each ball crosses it
+on its own track (axial position, spin), so how deep it drops varies from one encounter to the next.
+With depth_scatter s the depth of each (ball, encounter) is h u^s, u uniform in (0, 1], drawn once per
+encounter (mean h / (1 + s)); s = 0 gives the paper's identical impacts.
 """
 from dataclasses import dataclass, asdict
 import math
@@ -15,6 +20,7 @@ from bearing_twin.model.validation import check_choice, check_int, check_number,
 
 LOCATIONS = ('outer_race', 'inner_race', 'rolling_element')
 SHAPES = ('rectangular', 'triangular', 'parabolic')
+MAX_DEPTH_SCATTER = 10.0   # u^10: half the encounters reach less than 0.1 % of the depth
 
 
 def spall_depth_max(length_m, element_diameter_m):
@@ -31,6 +37,7 @@ class Fault:
     angle_rad: float = -math.pi / 2
     depth_m: float = None
     element_index: int = 0
+    depth_scatter: float = 0.0   # depth fraction u^scatter per encounter (kernels.pass_depth_factor)
 
     def __post_init__(self):
         check_choice('fault.location', self.location, LOCATIONS)
@@ -40,6 +47,7 @@ class Fault:
         if self.depth_m is not None:
             check_number('fault.depth_m', self.depth_m, 0.0, 0.01, lo_open=True)
         check_int('fault.element_index', self.element_index, 0, 99)
+        check_number('fault.depth_scatter', self.depth_scatter, 0.0, MAX_DEPTH_SCATTER)
         store_numbers(self)
         object.__setattr__(self, 'element_index', int(self.element_index))
 
@@ -78,7 +86,7 @@ class Fault:
         where = f'faults[{index}]'
         if not isinstance(item, dict):
             raise UserError(f'{where}: expected a mapping with location, shape, length_mm, angle_deg')
-        known = {'location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index'}
+        known = {'location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index', 'depth_scatter'}
         extra = set(item) - known
         if extra:
             raise UserError(f'unknown key {where}.{sorted(extra)[0]} (known: {", ".join(sorted(known))})')
@@ -90,7 +98,8 @@ class Fault:
                                                             lo_open=True) * 1e-3
             return cls(location=item.get('location', 'outer_race'), shape=item.get('shape', 'parabolic'),
                        length_m=length * 1e-3, angle_rad=math.radians(angle), depth_m=depth,
-                       element_index=item.get('element_index', 0))
+                       element_index=item.get('element_index', 0),
+                       depth_scatter=item.get('depth_scatter', 0.0))
         except UserError as exc:
             raise UserError(f'{where}: {exc}') from None
 
@@ -126,7 +135,7 @@ class Fault:
     def __str__(self):
         """The fault string that :meth:`parse` reads back."""
         c = self.to_config()
-        extra = ''.join(f' {k}={c[k]:g}' for k in ('depth_mm', 'element_index') if k in c)
+        extra = ''.join(f' {k}={c[k]:g}' for k in ('depth_mm', 'element_index', 'depth_scatter') if k in c)
         return (f'{c["location"]} {c["shape"]} length_mm={c["length_mm"]:g} '
                 f'angle_deg={c["angle_deg"]:g}{extra}')
 
@@ -137,4 +146,6 @@ class Fault:
             out['depth_mm'] = self.depth_m * 1e3
         if self.location == 'rolling_element':
             out['element_index'] = self.element_index
+        if self.depth_scatter:
+            out['depth_scatter'] = self.depth_scatter
         return out

@@ -51,7 +51,8 @@ N_OUT = len(OUT_NAMES)
  O_CURRENT_D, O_CURRENT_Q, O_THETA_E, O_POWER_IN, O_POWER_OUT, O_ACCEL_RAW_Y, O_SUPPLY_HZ) = range(N_OUT)
 
 # --- fault table columns -----------------------------------------------------------------------------
-F_LOC, F_SHAPE, F_ANGLE, F_WIDTH, F_DEPTH, F_ELEM = range(6)
+F_LOC, F_SHAPE, F_ANGLE, F_WIDTH, F_DEPTH, F_ELEM, F_SCATTER = range(7)
+N_FAULT_COLUMNS = 7
 LOC_OUTER, LOC_INNER, LOC_ELEMENT = 0, 1, 2
 SHAPE_RECT, SHAPE_TRI, SHAPE_PARAB = 0, 1, 2
 
@@ -94,11 +95,6 @@ def _profile_slope(shape, u):
     return 4.0 - 8.0 * u
 
 
-@njit(cache=True, inline='always')
-def _wrap(a):
-    return a - TWO_PI * math.floor(a / TWO_PI)
-
-
 @njit(cache=True)
 def ball_slip(prm, seed, cage_angle, i):
     """Slip of ball i (rad): a fresh random value per ball and per pass, linear in between (Eq. 33 drawn
@@ -114,8 +110,18 @@ def ball_slip(prm, seed, cage_angle, i):
     return prm[P_SLIP] * ((0.5 - u0) * (1.0 - frac) + (0.5 - u1) * frac)
 
 
+@njit(cache=True, inline='always')
+def pass_depth_factor(seed, scatter, fault, ball, encounter):
+    """Fraction of a spall's depth one ball reaches on one encounter with it: u^scatter, u uniform in
+    (0, 1], drawn once per (fault, ball, encounter) so that it is constant through the encounter; 1 where
+    scatter is 0 (every ball drops to the full depth, as in the paper)."""
+    if scatter <= 0.0:
+        return 1.0
+    return (1.0 - hash_uniform(seed, (fault + 1) * 4096 + ball, encounter)) ** scatter
+
+
 @njit(cache=True)
-def ball_geometry(prm, faults, theta_shaft, offsets, cosb, sinb, depth, slope):
+def ball_geometry(prm, faults, seed, theta_shaft, offsets, cosb, sinb, depth, slope):
     """Angle (cos, sin) of each ball at shaft angle theta_shaft, the spall depth under it and that
     depth's rate of change with the shaft angle (m/rad)."""
     nb = int(prm[P_NB])
@@ -134,30 +140,34 @@ def ball_geometry(prm, faults, theta_shaft, offsets, cosb, sinb, depth, slope):
         loc = int(faults[f, F_LOC])
         shape = int(faults[f, F_SHAPE])
         width = faults[f, F_WIDTH]
-        h = faults[f, F_DEPTH]
+        h0 = faults[f, F_DEPTH]
+        scatter = faults[f, F_SCATTER]
         if loc == LOC_ELEMENT:
             i = int(faults[f, F_ELEM])
             psi = spin + faults[f, F_ANGLE]
-            rate = h * prm[P_SPIN] / width
-            r1 = _wrap(psi)
-            if r1 < width:
-                depth[i] += h * _profile(shape, r1 / width)
-                slope[i] += rate * _profile_slope(shape, r1 / width)
-            r2 = _wrap(psi - math.pi)
-            if r2 < width:
-                depth[i] += h * _profile(shape, r2 / width)
-                slope[i] += rate * _profile_slope(shape, r2 / width)
+            # the spall meets the outer race once and the inner race once per spin turn
+            for side in range(2):
+                a = psi - math.pi * side
+                turns = math.floor(a / TWO_PI)
+                r = a - TWO_PI * turns
+                if r < width:
+                    h = h0 * pass_depth_factor(seed, scatter, f, i, np.int64(2 * turns + side))
+                    depth[i] += h * _profile(shape, r / width)
+                    slope[i] += h * prm[P_SPIN] / width * _profile_slope(shape, r / width)
         else:
             ref = faults[f, F_ANGLE]
-            rate = h * prm[P_CAGE] / width
+            rel_rate = prm[P_CAGE]
             if loc == LOC_INNER:
                 ref += theta_shaft
-                rate = h * (prm[P_CAGE] - 1.0) / width
+                rel_rate = prm[P_CAGE] - 1.0
             for i in range(nb):
-                rel = _wrap(cage + offsets[2, i] - ref)
+                a = cage + offsets[2, i] - ref
+                turns = math.floor(a / TWO_PI)
+                rel = a - TWO_PI * turns
                 if rel < width:
+                    h = h0 * pass_depth_factor(seed, scatter, f, i, np.int64(turns))
                     depth[i] += h * _profile(shape, rel / width)
-                    slope[i] += rate * _profile_slope(shape, rel / width)
+                    slope[i] += h * rel_rate / width * _profile_slope(shape, rel / width)
 
 
 @njit(cache=True, inline='always')
@@ -464,7 +474,7 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
         fn1 = st[S_FN]
         for m in range(n_sub):
             th = th0 + (th1 - th0) * (m + 1) / n_sub
-            ball_geometry(prm, faults, th, offsets, cosb, sinb, depth, slope)
+            ball_geometry(prm, faults, seed, th, offsets, cosb, sinb, depth, slope)
             _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa)
             fxa, fya, fna, tca = contact_forces(prm, xa[0] - xa[2], xa[1] - xa[3], cosb, sinb, depth, slope)
             _etd_correct(etd_b2, xa, fxa - fx0, fya - fy0, xb)
@@ -500,7 +510,7 @@ def _full_rhs(prm, faults, seed, y, fe, t_load, offsets, cosb, sinb, depth, slop
         offsets[0, i] = math.cos(o)
         offsets[1, i] = math.sin(o)
         offsets[2, i] = o
-    ball_geometry(prm, faults, y[5], offsets, cosb, sinb, depth, slope)
+    ball_geometry(prm, faults, seed, y[5], offsets, cosb, sinb, depth, slope)
     fx, fy, fn, tc = contact_forces(prm, y[6] - y[8], y[7] - y[9], cosb, sinb, depth, slope)
     electromech_rhs(prm, y[:6], fe, t_load, fn, tc, em)
     bearing_rhs(prm, y[6:], fx, fy, bdy)

@@ -67,21 +67,24 @@ class NumpyModel:
         slips = np.array([K.ball_slip(p, self.seed, cage, i) for i in range(nb)])
         phi = cage + 2 * math.pi * np.arange(nb) / nb + slips
         depth, slope = np.zeros(nb), np.zeros(nb)
-        for f in self.faults:
-            loc, shape, ang, width, h, elem = f
+        for j, f in enumerate(self.faults):
+            loc, shape, ang, width, h0, elem, scatter = f
             if loc == K.LOC_ELEMENT:
                 psi = p[K.P_SPIN] * theta + ang
-                for r in (np.mod(psi, 2 * math.pi), np.mod(psi - math.pi, 2 * math.pi)):
+                for side, a in enumerate((psi, psi - math.pi)):
+                    turns, r = divmod(a, 2 * math.pi)
                     if r < width:
+                        h = h0 * K.pass_depth_factor(self.seed, scatter, j, int(elem), 2 * int(turns) + side)
                         depth[int(elem)] += h * _profile(shape, r / width)
                         slope[int(elem)] += h * p[K.P_SPIN] / width * _slope(shape, r / width)
             else:
                 ref = ang + (theta if loc == K.LOC_INNER else 0.0)
                 rate = p[K.P_CAGE] - (1.0 if loc == K.LOC_INNER else 0.0)
-                rel = np.mod(phi - ref, 2 * math.pi)
-                inside = rel < width
-                depth[inside] += h * _profile(shape, rel[inside] / width)
-                slope[inside] += h * rate / width * _slope(shape, rel[inside] / width)
+                turns, rel = np.divmod(phi - ref, 2 * math.pi)
+                for i in np.flatnonzero(rel < width):
+                    h = h0 * K.pass_depth_factor(self.seed, scatter, j, int(i), int(turns[i]))
+                    depth[i] += h * _profile(shape, rel[i] / width)
+                    slope[i] += h * rate / width * _slope(shape, rel[i] / width)
         dx, dy = y[6] - y[8], y[7] - y[9]
         c, s = np.cos(phi), np.sin(phi)
         d = dx * c + dy * s - p[K.P_CLEAR] - depth

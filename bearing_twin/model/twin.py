@@ -62,11 +62,11 @@ def parameter_vector(cfg):
 
 
 def fault_table(faults, geometry):
-    t = np.zeros((len(faults), 6))
+    t = np.zeros((len(faults), K.N_FAULT_COLUMNS))
     for i, f in enumerate(faults):
         f.validate_for(geometry)
         t[i] = (LOCATIONS.index(f.location), SHAPES.index(f.shape), f.angle_rad,
-                f.angular_width(geometry), f.depth(geometry), f.element_index)
+                f.angular_width(geometry), f.depth(geometry), f.element_index, f.depth_scatter)
     return t
 
 
@@ -131,7 +131,7 @@ def static_bearing_state(p, faults, theta_shaft, seed, shaft_support=True):
     offsets = np.empty((3, nb))
     cosb, sinb, depth, slope = np.empty(nb), np.empty(nb), np.empty(nb), np.empty(nb)
     K._ball_offsets(p, seed, theta_shaft, offsets)
-    K.ball_geometry(p, faults, theta_shaft, offsets, cosb, sinb, depth, slope)
+    K.ball_geometry(p, faults, seed, theta_shaft, offsets, cosb, sinb, depth, slope)
     a, b, g = structure_matrices(p)
 
     def residual(x5):
@@ -155,7 +155,7 @@ def shaft_rest_position(p, seed, n_angles=8):
     """Where the healthy bearing holds the shaft at rest, averaged over the positions of the balls
     within one ball spacing: the point about which the shaft support ks acts. A property of the
     mounting, so it depends neither on the faults nor on where the balls happen to stand."""
-    no_faults = np.zeros((0, 6))
+    no_faults = np.zeros((0, K.N_FAULT_COLUMNS))
     spacing = 2 * math.pi / p[K.P_NB] / p[K.P_CAGE]      # shaft angle that advances the cage one ball
     xs = [static_bearing_state(p, no_faults, spacing * k / n_angles, seed, shaft_support=False)[0][:2]
           for k in range(n_angles)]
