@@ -7,14 +7,16 @@ Each figure is checked against the bound it is held to. Where the product meets 
 is the target; where it does not, the bound is what it achieves (measured, with a margin for the
 machine), marked NOT MET beside the target, and printed: the test does not pretend.
 """
+from concurrent.futures import ThreadPoolExecutor
 import json
+import os
 
 import pytest
 
 from bag_helpers import CWRU, cli, need_shared
 
 pytestmark = [pytest.mark.slow,
-              pytest.mark.timeout(1200)]   # a calibration of 10 s of 12 kHz: 1-4 min here, more under load
+              pytest.mark.timeout(1800)]   # the four calibrations side by side: 6-8 min here, more under load
 pytest.importorskip('rclpy')
 
 SMALL_MM = 0.1778          # 0.007 in
@@ -97,10 +99,23 @@ def _calibrate(work, records, name):
     out = work / f'{name}.yaml'
     files = [need_shared(CWRU) / f'{r}.mat' for r in records]
     code, stdout, err = cli('calibrate', *files, '--bearing', '6205',
-                            '--out', out, timeout=1200)
+                            '--out', out, timeout=1500)
     assert code == 0, err
-    print(stdout)
-    return out
+    return out, stdout
+
+
+@pytest.fixture(scope='module')
+def calibrated(work):
+    """The four calibrations, run side by side (each is one process on one core, and deterministic:
+    running them together changes their time, not their result)."""
+    jobs = {family: ['Normal_0', FAMILIES[family][0]] for family in FAMILIES}
+    jobs['healthy'] = ['Normal_0']
+    with ThreadPoolExecutor(max_workers=max(1, os.cpu_count() or 1)) as pool:
+        done = {name: pool.submit(_calibrate, work, records, name) for name, records in jobs.items()}
+        results = {name: f.result() for name, f in done.items()}
+    for _, stdout in results.values():
+        print(stdout)
+    return {name: path for name, (path, _) in results.items()}
 
 
 def _compare(work, config, record, *sets):
@@ -141,16 +156,16 @@ def _check(family, point, figs):
 
 
 @pytest.mark.parametrize('family', list(FAMILIES))
-def test_fault_calibration_and_predictions(family, work):
+def test_fault_calibration_and_predictions(family, work, calibrated):
     fit, load, small = FAMILIES[family]
-    cfg = _calibrate(work, ['Normal_0', fit], family)
+    cfg = calibrated[family]
     for point, res in (('fit', _compare(work, cfg, fit)), ('load', _compare(work, cfg, load)),
                        ('size', _compare(work, cfg, small, f'faults.0.length_mm={SMALL_MM}'))):
         _check(family, point, _figures(res, family))
 
 
-def test_healthy_calibration(work):
-    cfg = _calibrate(work, ['Normal_0'], 'healthy')
+def test_healthy_calibration(work, calibrated):
+    cfg = calibrated['healthy']
     res = _compare(work, cfg, 'Normal_0')
     _check('healthy', 'fit', {'rms_db': res['rms_db_difference'], 'verdict_twin_healthy':
                               res['verdict_twin'] == 'healthy'})
