@@ -10,10 +10,10 @@ from dataclasses import fields
 from bearing_twin.errors import UserError
 from bearing_twin.model.bearing_geometry import BearingGeometry
 from bearing_twin.model.config import OPERATING, PARAM_KINDS, SIMULATION
+from bearing_twin.model.faults import CONFIG_KEYS
 from bearing_twin.model.params import MotorParams, SensorParams, StructureParams
 from bearing_twin.resources import load_param_set
 
-FAULT_KEYS = ('location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index', 'depth_scatter')
 NO_FAULT = 'none'
 SECTION_FIELDS = {
     'motor': {f.name for f in fields(MotorParams)},
@@ -67,8 +67,8 @@ def check_axis_key(key):
         return
     slot = fault_slot(key)
     if slot is not None:
-        if slot[1] not in FAULT_KEYS:
-            raise UserError(f'axes.{key}: unknown fault key {slot[1]!r} (known: {", ".join(FAULT_KEYS)})')
+        if slot[1] not in CONFIG_KEYS:
+            raise UserError(f'axes.{key}: unknown fault key {slot[1]!r} (known: {", ".join(CONFIG_KEYS)})')
         return
     section, _, name = key.partition('.')
     if section == 'simulation' and name == 'seed':
@@ -80,7 +80,7 @@ def check_axis_key(key):
                             f'(known: {", ".join(sorted(SECTION_FIELDS[section]))})')
         return
     raise UserError(f'axes.{key}: unknown axis (known: duration_s, segments.length_s|hop_s|skip_s, '
-                    f'faults, fault.<{"|".join(FAULT_KEYS)}>, faults.N.<key>, motor, bearing, structure, '
+                    f'faults, fault.<{"|".join(CONFIG_KEYS)}>, faults.N.<key>, motor, bearing, structure, '
                     f'sensor (a parameter-set name), <section>.<key> for motor, bearing, structure, '
                     f'sensor, operating, simulation)')
 

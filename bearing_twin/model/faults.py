@@ -21,6 +21,8 @@ from bearing_twin.model.validation import check_choice, check_int, check_number,
 LOCATIONS = ('outer_race', 'inner_race', 'rolling_element')
 SHAPES = ('rectangular', 'triangular', 'parabolic')
 MAX_DEPTH_SCATTER = 10.0   # u^10: half the encounters reach less than 0.1 % of the depth
+# the keys of a fault in a configuration (edge units in the name)
+CONFIG_KEYS = ('location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index', 'depth_scatter')
 
 
 def spall_depth_max(length_m, element_diameter_m):
@@ -86,10 +88,10 @@ class Fault:
         where = f'faults[{index}]'
         if not isinstance(item, dict):
             raise UserError(f'{where}: expected a mapping with location, shape, length_mm, angle_deg')
-        known = {'location', 'shape', 'length_mm', 'angle_deg', 'depth_mm', 'element_index', 'depth_scatter'}
-        extra = set(item) - known
+        extra = set(item) - set(CONFIG_KEYS)
         if extra:
-            raise UserError(f'unknown key {where}.{sorted(extra)[0]} (known: {", ".join(sorted(known))})')
+            raise UserError(f'unknown key {where}.{sorted(extra)[0]} '
+                            f'(known: {", ".join(sorted(CONFIG_KEYS))})')
         try:
             length = check_number(f'{where}.length_mm', item.get('length_mm', 1.0), 0, 100, lo_open=True)
             angle = check_number(f'{where}.angle_deg', item.get('angle_deg', 270.0), -3600, 3600)
