@@ -82,3 +82,49 @@ def test_the_twins_healthy_runs_are_flagged_within_the_bound():
     verdicts = [diagnose(x, fs, shaft, g, s).verdict for _, x, fs, shaft, g, label in recs]
     assert len(verdicts) == 18
     assert sum(v != 'healthy' for v in verdicts) <= binomial_bound(18, PFA)
+
+
+def supply_modulated(bearing, supply_hz, rpm, seed, depth=0.2, duration_s=2.0):
+    """Noise amplitude-modulated at twice the supply frequency (an induction motor's magnetic pull,
+    twice per supply period) and, weaker, at four times it, with a shaft line; no bearing impacts."""
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(int(duration_s * FS))
+    x = np.convolve(x, np.ones(3) / 3, 'same')
+    t = np.arange(x.size) / FS
+    x *= (1 + depth * np.cos(2 * np.pi * 2 * supply_hz * t + rng.uniform(0, 6))
+          + 0.5 * depth * np.cos(2 * np.pi * 4 * supply_hz * t))
+    return x + 0.5 * np.sin(2 * np.pi * rpm / 60 * t)
+
+
+def test_electrical_modulation_on_a_bearing_line_is_not_a_fault():
+    """Twice-supply modulation (3 % and 20 %) at 25 speeds from 1300 to 1790 rpm, for a 6205 and a 6203
+    on 50 and 60 Hz supplies: at several speeds a bearing line falls on 100 or 120 Hz (a 6205's BPFO at
+    1668 rpm, its 2 x BSF at 1525 rpm; a 6203's BPFI at 1463 rpm), which flagged 8 of the 100 records at
+    20 % before the electrical lines were set aside. Flagged at the default pfa: within the binomial
+    bound of 1e-3 per record."""
+    rpms = np.linspace(1300.0, 1790.0, 25)
+    for depth in (0.03, 0.2):
+        flagged = []
+        for i, (bearing, supply, rpm) in enumerate((b, s, r) for b in ('6205', '6203') for s in (50.0, 60.0)
+                                                    for r in rpms):
+            g = bearing_by_designation(bearing)
+            d = diagnose(supply_modulated(bearing, supply, rpm, 700 + i, depth), FS, rpm / 60, g)
+            if d.verdict != 'healthy':
+                flagged.append((bearing, supply, round(rpm), d.verdict))
+        assert len(flagged) <= binomial_bound(100, 1e-3), (depth, flagged)
+
+
+def test_the_supply_is_read_and_a_fault_off_its_lines_still_found():
+    """The supply frequency is read from its lines to a tenth of a hertz, the spectra's evidence says it
+    set them aside, and an outer-race fault whose lines stay clear of them is still called one."""
+    from bearing_twin.analysis.synthetic import impulse_train_signal
+    rpm = 1750.0
+    x = supply_modulated('6205', 60.0, rpm, 1)
+    d = diagnose(x, FS, rpm / 60, G)
+    assert d.verdict == 'healthy'
+    read = [c['electrical_hz'] for c in d.details['candidates'] if c['electrical_hz'] > 0]
+    assert read and all(abs(f - 60.0) < 0.1 for f in read)
+    assert any('electrical lines' in e for e in d.details['evidence'])
+    fault = impulse_train_signal(FS, 2.0, G, rpm / 60, 'outer_race', amplitude=5.0, seed=2)
+    d = diagnose(fault.signal + supply_modulated('6205', 60.0, rpm, 2), FS, rpm / 60, G)
+    assert d.verdict == 'outer_race', d.details['evidence']

@@ -124,6 +124,8 @@ def _bad(tmp_path, outer):
     np.savez(p, accel_y=outer.signal[:1200], sample_rate_hz=np.array(FS))
     cases['too short'] = ([p, '--rpm', 1800], 'shorter than')
     cases['bad geometry'] = ([good, '--fs', FS, '--rpm', 1800, '--geometry', '9,7.9'], 'geometry')
+    cases['bad pfa'] = ([good, '--fs', FS, '--rpm', 1800, '--pfa', 0.9], '--pfa=0.9')
+    cases['bad supply'] = ([good, '--fs', FS, '--rpm', 1800, '--supply-hz', -50], '--supply-hz=-50')
     cases['unknown type'] = ([tmp_path / 'x.txt'], None)
     (tmp_path / 'x.txt').write_text('1\n2\n')
     cases['unknown type'] = ([tmp_path / 'x.txt'], 'unknown file type')
@@ -131,7 +133,8 @@ def _bad(tmp_path, outer):
 
 
 @pytest.mark.parametrize('case', ['missing file', 'no usable channel', 'unknown sampling rate',
-                                  'truncated file', 'too short', 'bad geometry', 'unknown type'])
+                                  'truncated file', 'too short', 'bad geometry', 'bad pfa', 'bad supply',
+                                  'unknown type'])
 def test_bad_input_gives_one_line_and_exit_2(tmp_path, capsys, outer, case):
     argv, text = _bad(tmp_path, outer)[case]
     rc, out, err = _run(capsys, *argv)
@@ -140,6 +143,27 @@ def test_bad_input_gives_one_line_and_exit_2(tmp_path, capsys, outer, case):
     assert len(lines) == 1 and lines[0].startswith('bearing-twin analyze: error:'), err
     assert text in lines[0]
     assert 'Traceback' not in err
+
+
+def test_pfa_sets_the_threshold_and_supply_hz_the_electrical_lines_looked_for(tmp_path, capsys):
+    """--pfa 1e-6: each family needs -log10(1e-6 / 3) = 6.5 decades; --supply-hz 50 on a record whose
+    envelope carries 60 Hz electrical lines, at a speed (1528 rpm) that puts a 6205's 2 x BSF on 120 Hz:
+    they are not looked for, with the default they are read and set aside."""
+    shaft = 120.0 / (2 * G.orders()['bsf'])
+    fault = impulse_train_signal(FS, 2.0, G, shaft, 'outer_race', amplitude=8.0, resonance_hz=3000.0, seed=11)
+    n = fault.signal.size
+    t = np.arange(n) / FS
+    x = fault.signal * (1 + 0.2 * np.cos(2 * np.pi * 120.0 * t))
+    p = tmp_path / 'rec.npz'
+    np.savez(p, accel_y=x, speed=np.full(n, 2 * np.pi * shaft), sample_rate_hz=np.array(FS))
+    d = _json(capsys, p, '--pfa', 1e-6)
+    assert d['details']['threshold_decades'] == pytest.approx(-np.log10(1e-6 / 3), abs=1e-3)
+    assert d['verdict'] == 'outer_race'
+    read = [c['electrical_hz'] for c in d['details']['candidates']]
+    assert any(abs(f - 60.0) < 0.1 for f in read)
+    d = _json(capsys, p, '--supply-hz', 50)
+    assert all(c['electrical_hz'] == 0.0 for c in d['details']['candidates'])
+    assert d['verdict'] == 'outer_race'
 
 
 @pytest.mark.slow

@@ -75,8 +75,8 @@ def _assert_holds(c):
 
 def test_a_nameplate_speed_2_percent_high_still_gives_the_verdicts(records):
     """The speed given 2 % off (a nameplate or nominal figure instead of a tachometer): the shaft comb
-    puts it back, so the located count and the false-alarm count hold (measured: 22 located and 4 wrong
-    places at +2 %, 20 and 6 at -2 %, against 22 and 4 at the right speed)."""
+    puts it back, so the located count and the false-alarm count hold (measured: 22 located and 3 wrong
+    places at +2 %, 20 and 5 at -2 %, against 22 and 3 at the right speed)."""
     high = [(n, s, fs, shaft * 1.02, g, lab) for n, s, fs, shaft, g, lab in records]
     _assert_holds(evaluate(high).counts())
 
@@ -90,3 +90,28 @@ def test_evaluate_cwru_command_with_a_speed_2_percent_low(capsys):
     assert main(['evaluate-cwru', str(CWRU), '--speed-error', '0.5']) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and '--speed-error' in err[0]
+
+
+def test_the_verdicts_do_not_depend_on_the_sample_rate(records, evaluation):
+    """The 12 kHz fault records resampled to 48 kHz (scipy.signal.resample_poly, a white floor 26 dB
+    under the record's RMS standing for the sensor noise a 48 kHz record carries above 6 kHz): the band
+    selection, prewhitening and the SES statistics scale with the rate, so no verdict moves to another
+    fault family and nearly all stay as they are (measured: 28 of 30 the same; B021_0 rolling element
+    -> unclear, OR014@6_1 inner race -> healthy)."""
+    import numpy as np
+    from scipy.signal import resample_poly
+    from bearing_twin.analysis.detector import diagnose
+    at_12k = {r.name: r.verdict for r in evaluation.results}
+    rng = np.random.default_rng(0)
+    same, n = 0, 0
+    for name, sig, fs, shaft, geom, label in records:
+        if label == 'healthy':
+            continue
+        up = resample_poly(sig, 4, 1)
+        up = up + 0.05 * np.std(sig) * rng.standard_normal(up.size)
+        verdict = diagnose(up, 4 * fs, shaft, geom).verdict
+        n += 1
+        same += verdict == at_12k[name]
+        if verdict != at_12k[name]:
+            assert 'healthy' in (verdict, at_12k[name]) or 'unclear' in (verdict, at_12k[name]), name
+    assert n == 30 and same >= 27

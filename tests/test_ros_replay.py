@@ -77,14 +77,17 @@ def test_analysis_node_names_the_race_of_a_replayed_cwru_recording(name, locatio
 def test_analysis_parameters_change_at_run_time_or_are_refused_with_reason(ros_world):
     w = ros_world
     nodes = w.start(analysis_spec(), name='analysis')
-    results = w.set_parameters('/analysis_node', **{'detector.pfa': 1e-4, 'hop_s': 0.25})
+    results = w.set_parameters('/analysis_node', **{'detector.pfa': 1e-4, 'hop_s': 0.25,
+                                                    'detector.supply_hz': [60.0]})
     assert all(r.successful for r in results), results
     for values, reason in (({'hop_s': 0.0}, 'hop_s=0.0'), ({'detector.pfa': 2.0}, 'detector.pfa'),
+                           ({'detector.supply_hz': [0.5]}, 'detector.supply_hz'),
                            ({'window_s': 100.0}, 'window_s=100.0'), ({'bearing': '6205'}, 'read-only')):
         (res,) = w.set_parameters('/analysis_node', **values)
         assert not res.successful and reason in res.reason, (values, res.reason)
-    assert w.get_parameters('/analysis_node', 'detector.pfa', 'hop_s', 'bearing') == [
-        1e-4, 0.25, '6203_paper']
+    *scalars, supply = w.get_parameters('/analysis_node', 'detector.pfa', 'hop_s', 'bearing',
+                                        'detector.supply_hz')
+    assert scalars == [1e-4, 0.25, '6203_paper'] and list(supply) == [60.0]
     assert w.stop(nodes) == [0]
 
 

@@ -62,6 +62,10 @@ class DetectorSettings:
                                           # (an induction motor's slip; 0: the given speed is used as is)
     speed_support_fraction: float = 0.5   # the envelope's comb at the spectrum's speed, as a fraction of
                                           # its best, needed to correct it (shaft_speed.refine_shaft_speed)
+    supply_hz: tuple = (50.0, 60.0)       # the supply frequencies whose electrical line is looked for
+                                          # (the two mains standards; a drive's output frequency)
+    supply_tolerance_fraction: float = 0.004  # a grid's largest steady-state deviation: 0.2 Hz of 50
+                                          # (ENTSO-E; the same fraction of 60 Hz in North America)
     velocity_band_hz: tuple = (10.0, 1000.0)
     machine_group: str = 'group2_rigid'   # ISO 20816-3 group of msg_config/params/iso20816.yaml
 
@@ -70,6 +74,8 @@ class DetectorSettings:
             check_number('detector.' + name, getattr(self, name), lo, hi)
         for name in ('n_harmonics', 'kurtogram_max_level'):
             check_int('detector.' + name, getattr(self, name), 1, 12)
+        for f in self.supply_hz:
+            check_number('detector.supply_hz', f, 1.0, 1e4)
         lo, hi = (check_number('detector.velocity_band_hz', f, 0.1, 1e5) for f in self.velocity_band_hz)
         if lo >= hi:
             raise UserError(f'detector.velocity_band_hz={self.velocity_band_hz!r}: lower edge must be below '
@@ -94,7 +100,7 @@ _SETTING_RANGES = (
     ('kurtogram_top_fraction', 0.1, 1.0),
     ('max_envelope_orders', 1.0, 1000.0), ('resolution_bins', 1.0, 100.0),
     ('speed_variation_limit', 0.0, 1.0), ('speed_search_fraction', 0.0, 0.2),
-    ('speed_support_fraction', 0.0, 1.0))
+    ('speed_support_fraction', 0.0, 1.0), ('supply_tolerance_fraction', 0.0, 0.1))
 
 
 @dataclass
@@ -171,8 +177,13 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
     best = min(spectra, key=lambda s: s['lp'][lead])
     details['method'] = best['method']
     details['candidates'] = [{'method': s['method'], 'band_hz': [float(b) for b in s['band_hz']],
-                              'scores': {t: round(strength(s['lp'][t]), 2) for t in FAULT_TYPES}}
+                              'scores': {t: round(strength(s['lp'][t]), 2) for t in FAULT_TYPES},
+                              'electrical_hz': round(s['evidence'][lead].electrical_hz, 3)}
                              for s in spectra]
+    supplies = [c['electrical_hz'] for c in details['candidates'] if c['electrical_hz'] > 0]
+    if supplies:
+        details['evidence'].append(f'electrical lines (multiples of the supply, {supplies[0]:.2f} Hz) set '
+                                   f'aside in {len(supplies)} of {len(spectra)} spectra')
     scores = {t: round(decades[t], 3) for t in FAULT_TYPES}
     indicators = {t: best['evidence'][t].to_dict() for t in FAULT_TYPES}
     threshold = strength(math.log(settings.family_pfa))

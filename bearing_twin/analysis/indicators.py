@@ -14,7 +14,9 @@ are not counted at all, and sidebands (shaft rate around BPFI, FTF around 2 x BS
 element's cage lines (FTF x 1..3: the damaged ball travels with the cage through the load zone,
 Randall & Antoni 2011 Sec. 2.1) are reported as support of a family, never as its evidence. Cage
 modulation is present in healthy bearings too (uneven rolling elements or cage, several
-bearings on one shaft), so it cannot tell a fault on its own.
+bearings on one shaft), so it cannot tell a fault on its own. Nor can an electrical line: an induction
+motor's magnetic pull pulses at twice the supply frequency and modulates what the sensor sees; where the
+spectrum shows that line, the multiples of the supply frequency it gives are another source's lines.
 """
 from dataclasses import dataclass, field
 import bisect
@@ -52,6 +54,7 @@ class FamilyEvidence:
     harmonics: list                    # Line per harmonic 1..H
     ambiguous: list                    # per harmonic: True where another family or the shaft has a line
     sidebands: list = field(default_factory=list)   # per harmonic: (lower Line, upper Line)
+    electrical_hz: float = 0.0         # supply frequency read from the spectrum (0: no electrical line)
     cage: list = field(default_factory=list)         # rolling element only: Line per FTF x 1..3
     log_p_own: float = 0.0             # Fisher over the family's own counted harmonics (ln p)
     log_p_support: float = 0.0         # Fisher over its sidebands and cage lines (ln p)
@@ -79,7 +82,7 @@ class FamilyEvidence:
                              for k, (lo, hi) in enumerate(self.sidebands, start=1)],
                'own_decades': round(strength(self.log_p_own), 2),
                'support_decades': round(strength(self.log_p_support), 2),
-               'lines_counted': self.n_own}
+               'lines_counted': self.n_own, 'electrical_hz': round(self.electrical_hz, 3)}
         if self.cage:
             out['cage_db_over_floor'] = [round(c.db, 2) for c in self.cage]
             out['cage_found_hz'] = [round(c.found_hz, 3) for c in self.cage]
@@ -121,15 +124,19 @@ def _highest_peak(amp, i0, i1):
     """Index of the highest local maximum of amp in [i0, i1) (compared with the bins on either side,
     also outside the window), or None: a window on the flank of a stronger line outside it holds no
     line of its own, however high that flank stands over the floor."""
-    seg = np.empty(i1 - i0 + 2)
-    seg[0] = amp[i0 - 1] if i0 >= 1 else -np.inf
-    seg[-1] = amp[i1] if i1 < amp.size else -np.inf
-    mid = seg[1:-1]
-    mid[:] = amp[i0:i1]
-    peaks = np.flatnonzero((mid >= seg[:-2]) & (mid >= seg[2:]))
-    if peaks.size == 0:
-        return None
-    return i0 + int(peaks[np.argmax(mid[peaks])])
+    # A loop over a list: the windows hold a few to a few tens of bins, where numpy's per-call cost
+    # is most of the time (this runs for every line measured).
+    v = amp[max(i0 - 1, 0):i1 + 1].tolist()
+    if i0 < 1:
+        v.insert(0, -math.inf)
+    if i1 >= amp.size:
+        v.append(-math.inf)
+    best, best_i = -math.inf, None
+    for k in range(1, i1 - i0 + 1):
+        x = v[k]
+        if x >= v[k - 1] and x >= v[k + 1] and (best_i is None or x > best):
+            best, best_i = x, i0 + k - 1
+    return best_i
 
 
 def _first_at_or_above(v, f0, df, n):
@@ -188,6 +195,7 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None, speed_
     df = float(freq[1] - freq[0])
     lines = {t: fault_lines(geometry, shaft_hz, t, settings.n_harmonics) for t in FAULT_TYPES}
     floor_w = settings.floor_half_width_orders * shaft_hz
+    supply = _Supply(freq, amp, settings, floor_w, top_hz)
     out = {}
     for fault in FAULT_TYPES:
         spec = lines[fault]
@@ -200,7 +208,7 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None, speed_
         top = harmonics[-1].found_hz * 1.1
         others = other_lines(lines, ff, shaft_hz, fault, top)
         ambiguous = _ambiguity_test(others, shaft_hz, SHAFT_LINE_BINS * df,
-                                    speed_error_fraction, settings.ambiguity_fraction)
+                                    speed_error_fraction, settings.ambiguity_fraction, supply, df)
 
         # A harmonic that coincides with a line of another family (or a shaft harmonic) cannot tell
         # the two apart (2 x BPFI and 3 x BPFO of a 6205 are 0.8 % apart); its sidebands then neither.
@@ -224,19 +232,69 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None, speed_
         ev.log_p_own = log_fisher(h.log_p for h in own)
         ev.log_p_support = log_fisher(ln.log_p for ln in ev.support_lines())
         out[fault] = ev
+    for ev in out.values():
+        ev.electrical_hz = supply.hz or 0.0    # read (or not) while any family's lines were tested
     return out
 
 
-def _ambiguity_test(others, shaft_hz, shaft_abs_hz, shaft_frac, other_frac):
-    """f -> True where f is within max(shaft_abs_hz, shaft_frac f) of a shaft harmonic or within
-    other_frac f of one of the lines in others (this runs for every line tested: a bisection, not an
-    array comparison)."""
+def electrical_supply_hz(freq, amp, settings, floor_w, top_hz=None):
+    """The supply frequency whose electrical line the envelope spectrum shows, or 0.0.
+
+    An induction motor's magnetic pull pulses at twice the supply frequency, and that line is the
+    strongest of its comb 2 k f_supply. It is searched within settings.supply_tolerance_fraction of its
+    nominal place for each supply of settings.supply_hz, and counts where its p-value is at most
+    settings.pfa, the level at which a record is flagged (a line that weak could tip a fault family over
+    its own threshold); of several supplies, the most significant. The frequency is read from it. Only
+    the comb's first line decides, so that a fault's harmonic near a multiple of the supply (a 6205's
+    3 x BPFI is 479 Hz at 1772 rpm) does not make itself an electrical line."""
+    best, best_lp = 0.0, math.log(settings.pfa)
+    for f_supply in settings.supply_hz:
+        c = 2.0 * f_supply
+        ln = measure_line(freq, amp, c, settings.supply_tolerance_fraction * c, floor_w, top_hz)
+        if ln.tested and ln.log_p <= best_lp:
+            best, best_lp = ln.found_hz / 2.0, ln.log_p
+    return best
+
+
+class _Supply:
+    """The supply frequency of electrical_supply_hz, read the first time a line falls near one of the
+    nominal supplies' multiples (most lines do not: the search is not made for them)."""
+
+    def __init__(self, freq, amp, settings, floor_w, top_hz):
+        self._args = (freq, amp, settings, floor_w, top_hz)
+        self._nominal, self._frac = settings.supply_hz, settings.supply_tolerance_fraction
+        self.hz = None
+
+    def near(self, f, min_hz, df):
+        """The supply read, where f could be one of its multiples: within its tolerance plus
+        max(min_hz, m df / 2) of the m-th multiple of a nominal supply; else 0.0."""
+        for f0 in self._nominal:
+            m = max(1, round(f / f0))
+            if abs(f - m * f0) <= self._frac * f + max(min_hz, 0.5 * m * df):
+                if self.hz is None:
+                    self.hz = electrical_supply_hz(*self._args)
+                return self.hz
+        return 0.0
+
+
+def _ambiguity_test(others, shaft_hz, shaft_abs_hz, shaft_frac, other_frac, supply=None, df=0.0):
+    """f -> True where f is within max(shaft_abs_hz, shaft_frac f) of a shaft harmonic, within
+    other_frac f of one of the lines in others, or within max(shaft_abs_hz, m df / 2) of the m-th
+    multiple of the supply frequency where supply (a _Supply) reads one (its line at twice it is read
+    to half a bin: the m-th multiple to m quarter bins) (this runs for every line tested: a bisection,
+    not an array comparison)."""
     ref = sorted(float(v) for v in others)
 
     def ambiguous(f):
         m = max(1, round(f / shaft_hz))
         if abs(f - m * shaft_hz) <= max(shaft_abs_hz, shaft_frac * f):
             return True
+        if supply is not None:
+            fe = supply.near(f, shaft_abs_hz, df)
+            if fe > 0:
+                m = max(1, round(f / fe))
+                if abs(f - m * fe) <= max(shaft_abs_hz, 0.5 * m * df):
+                    return True
         i = bisect.bisect_left(ref, f * (1.0 - other_frac))
         return i < len(ref) and ref[i] <= f * (1.0 + other_frac)
     return ambiguous

@@ -1,6 +1,7 @@
 """`bearing-twin analyze INPUT`: envelope-spectrum diagnosis of one recording."""
 import json
 
+from bearing_twin.cli.common import add_detector_arguments, detector_settings_from_args
 from bearing_twin.errors import UserError
 
 HELP = 'diagnose a vibration recording (.mat, .csv, .wav, .npz, .mcap): verdict, confidence, evidence'
@@ -22,6 +23,7 @@ def add_arguments(p):
     p.add_argument('--recover', action='store_true', help='.mcap: analyse the valid chunks of a damaged or '
                    'truncated bag (what was dropped is reported)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
+    add_detector_arguments(p)
 
 
 def _geometry(args, rec):
@@ -39,8 +41,6 @@ def _geometry(args, rec):
 
 
 def run(args):
-    from dataclasses import replace
-    from bearing_twin.analysis.detector import DetectorSettings
     from bearing_twin.io.recordings import load_signal
     from bearing_twin.analysis.screening import diagnose_screened, unclear_result
 
@@ -48,9 +48,8 @@ def run(args):
     geometry = _geometry(args, rec)
     if rec.shaft_hz is None and rec.speed_rad_s is None:
         raise UserError(f'{args.input}: the file has no shaft speed; give --rpm')
-    settings = DetectorSettings()
-    if args.machine_group:
-        settings = replace(settings, machine_group=args.machine_group)
+    settings = detector_settings_from_args(
+        args, **({'machine_group': args.machine_group} if args.machine_group else {}))
     try:
         d, plaus = diagnose_screened(rec.signal, rec.fs_hz, rec.shaft_hz, geometry, settings,
                                      speed_signal=rec.speed_rad_s,
@@ -99,9 +98,9 @@ def _print_text(rec, d, plaus, out, geometry, settings):
         print(f'  {t:16s} found {i["found_hz"]:8.2f} Hz  harmonics dB over floor [{hs}]  '
               f'evidence {i["family_decades"]:.1f} decades{" (significant)" if i["significant"] else ""}, '
               f'support {i["support_decades"]:.1f}')
-    print(f'  (* = coincides with another family\'s line, not counted; evidence = -log10 p of the own '
-          f'lines, corrected for the spectra; significant from {d.details["threshold_decades"]:.1f} '
-          '= -log10(pfa / 3))')
+    print(f'  (* = coincides with a shaft, electrical or other family\'s line, not counted; evidence = '
+          f'-log10 p of the own lines, corrected for the spectra; significant from '
+          f'{d.details["threshold_decades"]:.1f} = -log10(pfa / 3))')
     for line in out['evidence']:
         print(f'  {line}')
     print(f'velocity RMS 10-1000 Hz: {d.velocity_rms_mm_s:.2f} mm/s, ISO 20816-3 zone {d.iso_zone} '

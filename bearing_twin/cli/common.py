@@ -1,4 +1,4 @@
-"""Options shared by the subcommands that build a twin from a scenario."""
+"""Options shared by the subcommands: a twin from a scenario, the detector's decision settings."""
 import sys
 
 from tqdm import tqdm
@@ -37,3 +37,27 @@ def positive_duration(text):
     if not 0 < v <= 36000:
         raise UserError(f'--duration {text!r}: must be in (0, 36000] s')
     return v
+
+
+def add_detector_arguments(parser):
+    parser.add_argument('--pfa', type=float, default=None,
+                        help='false-alarm probability per record of the fault flags (default 1e-3)')
+    parser.add_argument('--supply-hz', type=float, action='append', default=None, metavar='HZ',
+                        help="the motor's supply frequency, whose electrical lines are set aside (default: "
+                             'either mains standard, 50 and 60 Hz; a drive\'s output frequency; repeatable)')
+
+
+def detector_settings_from_args(args, **extra):
+    """DetectorSettings with --pfa and --supply-hz where given (their validation names the option)."""
+    from dataclasses import replace
+    from bearing_twin.analysis.detector import DetectorSettings
+    values = dict(extra)
+    if args.pfa is not None:
+        values['pfa'] = args.pfa
+    if args.supply_hz:
+        values['supply_hz'] = tuple(args.supply_hz)
+    try:
+        return replace(DetectorSettings(), **values)
+    except UserError as exc:
+        named = str(exc).replace('detector.pfa', '--pfa').replace('detector.supply_hz', '--supply-hz')
+        raise UserError(named) from None

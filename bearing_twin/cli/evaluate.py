@@ -1,6 +1,8 @@
 """`bearing-twin evaluate DIR`: the fault analysis on every record of a labelled folder (catalog.csv)."""
 import json
 
+from bearing_twin.cli.common import add_detector_arguments, detector_settings_from_args
+
 HELP = ('evaluate the fault analysis on the records of DIR against its catalog.csv: per-record table, '
         'confusion matrix, counts, calibration, timing')
 
@@ -20,8 +22,7 @@ def add_arguments(p, default_dir=None):
     g.add_argument('--geometry', default=None, metavar='n,d,D,alpha',
                    help='geometry of every record: elements, element and pitch diameter (mm), contact angle '
                         '(deg), for a bearing not in msg_config/params/bearings.yaml')
-    p.add_argument('--pfa', type=float, default=None,
-                   help='false-alarm probability per record of the fault flags (default 1e-3)')
+    add_detector_arguments(p)
     p.add_argument('--window-s', type=float, default=1.0, help='window length for the healthy records (s)')
     p.add_argument('--no-timing', action='store_true', help='skip the 50 kHz timing measurement')
     p.add_argument('--speed-error', type=float, default=0.0, metavar='F',
@@ -32,16 +33,14 @@ def add_arguments(p, default_dir=None):
 
 
 def run(args):
-    from dataclasses import replace
     from bearing_twin.errors import UserError
-    from bearing_twin.analysis.detector import DetectorSettings
     from bearing_twin.analysis.evaluation import (catalog_records, evaluate, format_report,
                                                   timing_ms_per_second)
     if not args.window_s > 0:
         raise UserError(f'--window-s {args.window_s}: must be positive')
     if not -0.2 <= args.speed_error <= 0.2:
         raise UserError(f'--speed-error {args.speed_error}: must be between -0.2 and 0.2')
-    settings = DetectorSettings() if args.pfa is None else replace(DetectorSettings(), pfa=args.pfa)
+    settings = detector_settings_from_args(args)
     k = 1.0 + args.speed_error
     from bearing_twin.model.bearing_geometry import parse_geometry
     geometry = parse_geometry(args.geometry) if args.geometry else None

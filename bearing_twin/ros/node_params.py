@@ -145,6 +145,8 @@ def _detector_parameter_type(value):
         return Parameter.Type.DOUBLE
     if isinstance(value, str):
         return Parameter.Type.STRING
+    if isinstance(value, tuple) and value and all(isinstance(v, float) for v in value):
+        return Parameter.Type.DOUBLE_ARRAY
     return None
 
 
@@ -190,8 +192,9 @@ def declare_analysis_parameters(node) -> AnalysisSettings:
         v = getattr(default, f.name)
         ptype = _detector_parameter_type(v)
         if ptype is None:
-            continue  # tuples/None: not a ROS parameter; the detector's default applies
-        values[f.name] = d('detector.' + f.name, v, _rw(f'DetectorSettings.{f.name}')).value
+            continue  # None: not a ROS parameter; the detector's default applies
+        default_value = list(v) if isinstance(v, tuple) else v
+        values[f.name] = d('detector.' + f.name, default_value, _rw(f'DetectorSettings.{f.name}')).value
     s.detector = detector_settings(values)
     return s
 
@@ -199,6 +202,9 @@ def declare_analysis_parameters(node) -> AnalysisSettings:
 def detector_settings(values: dict):
     """DetectorSettings from parameter values; its own validation (if any) gives the reason."""
     from bearing_twin.analysis.detector import DetectorSettings
+    # arrays arrive as lists or array.array; the settings hold tuples
+    values = {k: v if isinstance(v, (bool, int, float, str)) else tuple(float(x) for x in v)
+              for k, v in values.items()}
     try:
         return DetectorSettings(**values)
     except UserError:
