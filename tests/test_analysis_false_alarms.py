@@ -124,7 +124,7 @@ def test_the_supply_is_read_and_a_fault_off_its_lines_still_found():
     assert d.verdict == 'healthy'
     read = [c['electrical_hz'] for c in d.details['candidates'] if c['electrical_hz'] > 0]
     assert read and all(abs(f - 60.0) < 0.1 for f in read)
-    assert any('electrical lines' in e for e in d.details['evidence'])
+    assert any('electrical line at twice' in e for e in d.details['evidence'])
     fault = impulse_train_signal(FS, 2.0, G, rpm / 60, 'outer_race', amplitude=5.0, seed=2)
     d = diagnose(fault.signal + supply_modulated('6205', 60.0, rpm, 2), FS, rpm / 60, G)
     assert d.verdict == 'outer_race', d.details['evidence']

@@ -65,7 +65,7 @@ class DetectorSettings:
     supply_hz: tuple = (50.0, 60.0)       # the supply frequencies whose electrical line is looked for
                                           # (the two mains standards; a drive's output frequency)
     supply_tolerance_fraction: float = 0.004  # a grid's largest steady-state deviation: 0.2 Hz of 50
-                                          # (ENTSO-E; the same fraction of 60 Hz in North America)
+                                          # (ENTSO-E, Continental Europe), taken as a fraction for 60 Hz
     velocity_band_hz: tuple = (10.0, 1000.0)
     machine_group: str = 'group2_rigid'   # ISO 20816-3 group of msg_config/params/iso20816.yaml
 
@@ -182,8 +182,8 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
                              for s in spectra]
     supplies = [c['electrical_hz'] for c in details['candidates'] if c['electrical_hz'] > 0]
     if supplies:
-        details['evidence'].append(f'electrical lines (multiples of the supply, {supplies[0]:.2f} Hz) set '
-                                   f'aside in {len(supplies)} of {len(spectra)} spectra')
+        details['evidence'].append(f'electrical line at twice {supplies[0]:.2f} Hz in {len(supplies)} of '
+                                   f'{len(spectra)} spectra: lines on its multiples not counted')
     scores = {t: round(decades[t], 3) for t in FAULT_TYPES}
     indicators = {t: best['evidence'][t].to_dict() for t in FAULT_TYPES}
     threshold = strength(math.log(settings.family_pfa))

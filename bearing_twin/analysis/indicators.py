@@ -54,7 +54,7 @@ class FamilyEvidence:
     harmonics: list                    # Line per harmonic 1..H
     ambiguous: list                    # per harmonic: True where another family or the shaft has a line
     sidebands: list = field(default_factory=list)   # per harmonic: (lower Line, upper Line)
-    electrical_hz: float = 0.0         # supply frequency read from the spectrum (0: no electrical line)
+    electrical_hz: float = 0.0         # supply frequency read from the spectrum (0: none read)
     cage: list = field(default_factory=list)         # rolling element only: Line per FTF x 1..3
     log_p_own: float = 0.0             # Fisher over the family's own counted harmonics (ln p)
     log_p_support: float = 0.0         # Fisher over its sidebands and cage lines (ln p)
