@@ -69,9 +69,9 @@ def test_evaluate_prints_table_counts_calibration_and_timing(tmp_path, capsys):
     for words in ('confusion matrix', 'located: 3', 'false alarms: 0', 'expected calibration error',
                   'healthy records/windows: 6'):
         assert words in out, words
-    assert main(['evaluate', str(d), '--no-timing', '--json', '--pfa', '0.01']) == 0
+    assert main(['evaluate', str(d), '--no-timing', '--json', '--pfa', '0.01', '--supply-hz', '60']) == 0
     res = json.loads(capsys.readouterr().out)
-    assert res['pfa'] == 0.01 and res['counts']['correct_location'] == 3
+    assert res['pfa'] == 0.01 and res['supply_hz'] == [60.0] and res['counts']['correct_location'] == 3
     assert len(res['records']) == 3 + 6   # the healthy records are cut into 1 s windows
     assert 0.0 <= res['calibration']['expected_calibration_error'] <= 1.0
 

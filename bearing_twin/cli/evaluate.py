@@ -51,7 +51,7 @@ def run(args):
     if args.json:
         rows, ece = ev.calibration()
         print(json.dumps({'counts': ev.counts(), 'confusion': ev.confusion(), 'timing_ms_per_s_50khz': timing,
-                          'pfa': settings.pfa,
+                          'pfa': settings.pfa, 'supply_hz': list(settings.supply_hz),
                           'calibration': {'expected_calibration_error': ece,
                                           'bins': [{'lo': lo, 'hi': hi, 'count': n, 'mean_confidence': mc,
                                                     'fraction_right': fr} for lo, hi, n, mc, fr in rows]},
