@@ -345,8 +345,8 @@ def _decide(spectra, duration_s, ff, settings, details):
         evidence.append(f'no family significant at pfa {settings.pfa:g}: strongest {lead} '
                         f'{own[lead]:.1f} decades, needs {threshold:.1f}')
         for t in untestable:
-            evidence.append(f'{t} could not be tested: every line of it sits on a shaft harmonic or '
-                            'another family\'s line')
+            evidence.append(f'{t} could not be tested: every line of it sits on a shaft harmonic, an '
+                            'electrical line or another family\'s line')
         if conf < 0.9:
             evidence.append(f'a small fault could be missed: {periods:.0f} impact periods in '
                             f'{duration_s:.2f} s')
