@@ -134,7 +134,10 @@ def run(args) -> int:
     nodes, log, mon = start_stack(domain, log_path, {'scenario': args.scenario}, {})
     verdicts = []          # (receipt wall ns, status)
     twin_status = []
-    state = {'inject_ns': None}
+    # set_ns: wall time the parameter was sent (detection delays count from it); inject_ns: the stamp of
+    # the first sample with the fault, as the twin reports it (a twin that lags wall time under load
+    # applies it to data stamped earlier than set_ns, so phases are told by the twin's stamp)
+    state = {'inject_ns': None, 'set_ns': None}
 
     def on_diag(array):
         now = time.time_ns()
@@ -145,6 +148,9 @@ def run(args) -> int:
                     print_line(now, s)
             elif s.name.endswith('/twin'):
                 twin_status.append(values_of(s))
+                if state['set_ns'] is not None and state['inject_ns'] is None \
+                        and twin_status[-1].get('faults', 'none') != 'none':
+                    state['inject_ns'] = int(twin_status[-1]['faults_since_ns'])
 
     def print_line(now, s):
         v = values_of(s)
@@ -153,8 +159,9 @@ def run(args) -> int:
             return
         t = (int(v['window_end_ns']) - stamp0()) * 1e-9
         inject = state['inject_ns']
-        phase = 'healthy bearing' if inject is None or int(v['window_end_ns']) < inject else (
-            'spall present' if int(v['window_start_ns']) > inject else 'spall entering the window')
+        phase = ('fault being set' if state['set_ns'] is not None else 'healthy bearing') if inject is None \
+            else 'healthy bearing' if int(v['window_end_ns']) < inject \
+            else 'spall present' if int(v['window_start_ns']) > inject else 'spall entering the window'
         print(f'{t:6.1f} s  {level_name(s.level):5s}  {v["verdict"]:15s} '
               f'confidence {float(v["confidence"]):.2f}'
               f'  shaft {float(v["shaft_hz"]):5.2f} Hz  BPFO {float(v["bpfo_hz"]):6.2f} Hz'
@@ -171,10 +178,10 @@ def run(args) -> int:
         start_wall = time.monotonic()
         while time.monotonic() - start_wall < args.duration:
             check_running(nodes, log_path)
-            if state['inject_ns'] is None and time.monotonic() - start_wall >= args.fault_at:
+            if state['set_ns'] is None and time.monotonic() - start_wall >= args.fault_at:
+                state['set_ns'] = time.time_ns()
                 set_twin_faults(mon, [args.fault])
-                state['inject_ns'] = time.time_ns()
-                print(f'{(state["inject_ns"] - stamp0()) * 1e-9:6.1f} s  -----  faults := [{args.fault}]',
+                print(f'{(state["set_ns"] - stamp0()) * 1e-9:6.1f} s  -----  faults := [{args.fault}]',
                       flush=True)
             mon.spin_for(0.1)
     except KeyboardInterrupt:
@@ -184,7 +191,7 @@ def run(args) -> int:
         rcs = nodes.stop()
         log.close()
         rcs.append(stop_recorder(*recorder))
-    result = summary(verdicts, twin_status, state['inject_ns'], fault_location, rcs)
+    result = summary(verdicts, twin_status, state['inject_ns'], state['set_ns'], fault_location, rcs)
     write_recording(bag_path, rrd_path)
     return result
 
@@ -202,13 +209,15 @@ def write_recording(bag_path, rrd_path):
           f'open it with `rerun {info["rrd"]}`', flush=True)
 
 
-def summary(verdicts, twin_status, inject_ns, location, rcs) -> int:
+def summary(verdicts, twin_status, inject_ns, set_ns, location, rcs) -> int:
+    """inject_ns: stamp of the first sample with the fault (the twin's report); set_ns: wall time the
+    fault was sent."""
     rows = [(now, values_of(s)) for now, s in verdicts]
     rows = [(now, v) for now, v in rows if 'verdict' in v]
     before = [v['verdict'] for now, v in rows if inject_ns is None or int(v['window_end_ns']) < inject_ns]
     after = [(now, v) for now, v in rows if inject_ns is not None and int(v['window_start_ns']) > inject_ns]
     false_alarms = [x for x in before if x not in ('healthy',)]
-    first = next(((now, v) for now, v in rows if inject_ns is not None and now > inject_ns
+    first = next(((now, v) for now, v in rows if set_ns is not None and now > set_ns
                   and v['verdict'] == location), None)
     times = sorted(float(v['analysis_time_ms']) for _, v in rows)
     print('\nsummary', flush=True)
@@ -218,7 +227,7 @@ def summary(verdicts, twin_status, inject_ns, location, rcs) -> int:
     if inject_ns is not None:
         print(f'  spall phase (windows after the injection): {len(after)}, of which {location}: '
               f'{sum(v["verdict"] == location for _, v in after)}')
-        print('  detection: ' + (f'first {location} verdict {(first[0] - inject_ns) * 1e-9:.2f} s after the '
+        print('  detection: ' + (f'first {location} verdict {(first[0] - set_ns) * 1e-9:.2f} s after the '
                                  f'parameter was set' if first else f'no {location} verdict'))
     if times:
         print(f'  analysis time per update: median {times[len(times) // 2]:.1f} ms, max {times[-1]:.1f} ms')

@@ -99,6 +99,8 @@ class TwinNode(Node):
         self._last_problem = ''
         self._status_level = OK
         self._stamp0_ns = self.get_clock().now().nanoseconds
+        self._faults_since_ns = self._stamp0_ns   # stamp of the first sample with the current faults
+        self._health_due = False
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._t0 = None    # the schedule starts at the first tick, when the executor spins
         self._cpu0 = time.process_time()
@@ -155,8 +157,9 @@ class TwinNode(Node):
             self._lags.add(lag)
             if lag > self._chunk_s:
                 self._late += 1
-        if k == 0:
-            self._publish_health()   # stamp0_ns for the listeners before any verdict can exist
+        if k == 0 or self._health_due:
+            self._health_due = False
+            self._publish_health()   # stamp0_ns (faults_since_ns) before any verdict on that data exists
 
     def _advance(self):
         """One chunk; a numerical failure is reported as ERROR and the twin carries on."""
@@ -213,10 +216,16 @@ class TwinNode(Node):
             for p in params:
                 if p.name == 'faults':
                     faults = node_params.parse_faults(p.value)
-                    old = self._faults
+                    old, old_since = self._faults, self._faults_since_ns
                     self._twin.set_faults(faults)
                     self._faults = faults
-                    undo.append(lambda old=old: (self._twin.set_faults(old), setattr(self, '_faults', old)))
+                    # the next chunk is the first computed with them: its first sample's stamp
+                    self._faults_since_ns = self._stamp0_ns + round(
+                        Fraction(self._chunks * self._n * 1_000_000_000) / self._fs)
+                    self._health_due = True    # listeners learn it at once, not at the next period
+                    undo.append(lambda old=old, since=old_since: (
+                        self._twin.set_faults(old), setattr(self, '_faults', old),
+                        setattr(self, '_faults_since_ns', since)))
                     self.get_logger().info(
                         f'faults: {", ".join(map(str, faults)) or "none"}')
                 elif p.name in ('speed_setpoint_rad_s', 'load_torque_n_m'):
@@ -269,6 +278,7 @@ class TwinNode(Node):
             'speed_setpoint_rad_s': self.get_parameter('speed_setpoint_rad_s').value,
             'load_torque_n_m': self.get_parameter('load_torque_n_m').value,
             'faults': '; '.join(map(str, self._faults)) or 'none',
+            'faults_since_ns': self._faults_since_ns,
             'stamp0_ns': self._stamp0_ns,
         }
         self._pub['diagnostics'].publish(diagnostic_array(
