@@ -143,14 +143,13 @@ class TwinNode(Node):
 
     def _step(self):
         k = self._chunks
-        first = k * self._n
-        stamp_ns = self._stamp0_ns + round(Fraction(first * 1_000_000_000) / self._fs)
+        stamp_ns = self._chunk_stamp_ns(k)
         out = self._advance()
         for key, msg in chunk_messages(out, stamp_ns, self._s.frame_id, self._decimation):
             self._pub[key].publish(msg)
         self._chunks = k + 1
         if not self._s.realtime or self._s.publish_clock:
-            end_ns = self._stamp0_ns + round(Fraction(self._chunks * self._n * 1_000_000_000) / self._fs)
+            end_ns = self._chunk_stamp_ns(self._chunks)
             self._pub['clock'].publish(clock_message(end_ns))
         if self._s.realtime:
             lag = time.monotonic() - (self._t0 + self._chunks * self._chunk_s)
@@ -160,6 +159,10 @@ class TwinNode(Node):
         if k == 0 or self._health_due:
             self._health_due = False
             self._publish_health()   # stamp0_ns (faults_since_ns) before any verdict on that data exists
+
+    def _chunk_stamp_ns(self, k):
+        """Stamp of chunk k's first sample: exact in integer ns, so chunks stay contiguous."""
+        return self._stamp0_ns + round(Fraction(k * self._n * 1_000_000_000) / self._fs)
 
     def _advance(self):
         """One chunk; a numerical failure is reported as ERROR and the twin carries on."""
@@ -220,8 +223,7 @@ class TwinNode(Node):
                     self._twin.set_faults(faults)
                     self._faults = faults
                     # the next chunk is the first computed with them: its first sample's stamp
-                    self._faults_since_ns = self._stamp0_ns + round(
-                        Fraction(self._chunks * self._n * 1_000_000_000) / self._fs)
+                    self._faults_since_ns = self._chunk_stamp_ns(self._chunks)
                     self._health_due = True    # listeners learn it at once, not at the next period
                     undo.append(lambda old=old, since=old_since: (
                         self._twin.set_faults(old), setattr(self, '_faults', old),
