@@ -123,6 +123,7 @@ def test_twin_node_runs_the_written_configuration(calibrated, tmp_path):
     (['{rec}', '--channel', 'nope'], 'nope'),
     (['{short}'], 'too short'),
     (['{rec}', '{rec}'], 'more than one healthy record'),
+    (['{rec}', '--jobs', '0'], 'must be at least 1'),
 ])
 def test_bad_input_gives_one_line_and_exit_2(args, message, healthy_record, tmp_path):
     short = tmp_path / 'short.npz'

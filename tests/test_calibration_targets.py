@@ -106,8 +106,8 @@ def _calibrate(work, records, name):
 
 @pytest.fixture(scope='module')
 def calibrated(work):
-    """The four calibrations, run side by side (each is one process on one core, and deterministic:
-    running them together changes their time, not their result)."""
+    """The four calibrations, run side by side (each deterministic, with its fault candidates in worker
+    processes, one per core: running them together changes their time, not their result)."""
     jobs = {family: ['Normal_0', FAMILIES[family][0]] for family in FAMILIES}
     jobs['healthy'] = ['Normal_0']
     with ThreadPoolExecutor(max_workers=max(1, os.cpu_count() or 1)) as pool:

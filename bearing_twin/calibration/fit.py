@@ -12,14 +12,19 @@ filtering that response, not by re-simulating:
    fit the path (path.py) to the record's PSD, add the background, and score how the result looks
    like the record (kurtosis, crest factor, fault-line height, envelope-spectrum similarity, residual);
    the best shape's size is refined by a bounded scalar minimisation (scipy.optimize.minimize_scalar);
+   the candidates of a grid are independent and run side by side in forked worker processes;
 4. the background's broadband part is refitted to what the healthy record shows beyond the healthy
    twin seen through the fitted path, and the path refitted with it.
 
 Everything is seeded (the twin's seed 0), so the same records give the same configuration.
 """
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from fractions import Fraction
+from functools import partial
 import math
+import multiprocessing
+import os
 import time
 
 import numpy as np
@@ -275,7 +280,9 @@ def figures(x_rec, fs_rec, diag_rec, y_twin, fs_twin, shaft_twin_hz, geometry, s
 
 
 def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progress=None,
-              settings=DetectorSettings()) -> Calibration:
+              settings=DetectorSettings(), jobs=None) -> Calibration:
+    """jobs: worker processes for the fault candidates (default: the cores this process may use); the
+    result does not depend on it."""
     t0 = time.perf_counter()
     tick = progress or (lambda n=1, what='': None)
     geometry = bearing_by_designation(bearing)
@@ -304,7 +311,8 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
                                                          tick)
     else:
         data, path, bg, figs, resid, spectra, fparams, funcs = _fit_fault(
-            faulty, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings)
+            faulty, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings,
+            default_jobs() if jobs is None else jobs)
         params.update(fparams)
         unc.update(funcs)
     # a fault fit returns the path fit (with its uncertainty), a healthy record the flat path
@@ -406,7 +414,7 @@ def effective_contact_angle(geometry, fault_type, expected_hz, found_hz):
     return math.acos(c)
 
 
-def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings):
+def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings, jobs=1):
     from dataclasses import replace
     loc = rec.fault_type
     angle = fault_spec[1] if fault_spec else clock_to_angle_deg(LOAD_ZONE_CLOCK)
@@ -420,21 +428,33 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
     lo, hi = SIZE_LOWEST_M, SIZE_TOP_FRACTION * geometry.element_diameter_m
     grid = np.geomspace(lo, hi, SIZE_GRID)
     cache = {}
+    context = (bearing, rec.shaft_hz, rec.fs_hz, loc, angle, alpha, search, target)
 
-    def score(shape, slip, length, scatter=0.0, tgt=search):
-        key = (shape, slip, round(float(length), 9), scatter, tgt is search)
-        if key not in cache:
-            data = twin_data(bearing, rec.shaft_hz, rec.fs_hz,
-                             _fault_entry(loc, shape, length, angle, scatter), alpha, slip)
-            sim = simulate(data, tgt.duration)
-            cache[key] = (tgt.evaluate(sim), data, sim)
-            tick(1, f'{shape} {length * 1e3:.3f} mm slip {slip:g} scatter {scatter:g}')
-        return cache[key]
+    def key_of(shape, slip, length, scatter=0.0, tgt=search):
+        return (shape, slip, round(float(length), 9), scatter, tgt is search)
 
+    def evaluate_all(candidates):
+        """Each (shape, slip, length[, scatter[, stretch]]) not evaluated yet, side by side."""
+        todo = {}
+        for c in candidates:
+            k = key_of(*c)
+            if k not in cache:
+                todo[k] = k[:2] + (float(c[2]),) + k[3:]     # the length as given, not as rounded
+        # the generator first: zip exhausts it, so that its worker pool is shut down here
+        for v, k in zip(parallel_map(_candidate, todo.values(), jobs, context), todo):
+            cache[k] = v
+            tick(1, f'{k[0]} {k[2] * 1e3:.3f} mm slip {k[1]:g} scatter {k[3]:g}')
+
+    def score(*candidate):
+        evaluate_all([candidate])
+        return cache[key_of(*candidate)]
+
+    evaluate_all([(s, sl, L) for s in SEARCH_SHAPES for sl in SLIPS_RAD for L in grid])
     results = {(s, sl, L): score(s, sl, L)[0][0] for s in SEARCH_SHAPES for sl in SLIPS_RAD for L in grid}
     shape, slip, length = min(results, key=results.get)
     # how irregular the impacts are, at the best shape and slip, each scatter with its best size
     # (irregular impacts of one spall are weaker on average)
+    evaluate_all([(shape, slip, L, sc) for sc in SCATTERS for L in grid])
     by_size = {sc: {L: score(shape, slip, L, sc)[0][0] for L in grid} for sc in SCATTERS}
     scatter = most_regular({sc: min(v.values()) for sc, v in by_size.items()})
     length = min(by_size[scatter], key=by_size[scatter].get)
@@ -464,6 +484,53 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
         params['bearing.contact_angle_deg (effective)'] = math.degrees(alpha)
     unc = {'faults.0.length_mm': size_factor}
     return data, pf, bg, fig, pf.residual_db, spectra, params, unc
+
+
+def _candidate(context, candidate):
+    """One fault candidate (shape, slip, length, scatter, on the search stretch or the whole record):
+    the twin simulated with it and scored against the record."""
+    bearing, shaft_hz, fs_hz, loc, angle, alpha, search, target = context
+    shape, slip, length, scatter, on_search = candidate
+    tgt = search if on_search else target
+    data = twin_data(bearing, shaft_hz, fs_hz, _fault_entry(loc, shape, length, angle, scatter), alpha, slip)
+    sim = simulate(data, tgt.duration)
+    return tgt.evaluate(sim), data, sim
+
+
+def default_jobs():
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+_WORKER_CONTEXT = None      # a forked worker's copy of the context its calls share
+
+
+def _set_worker_context(context):
+    global _WORKER_CONTEXT
+    _WORKER_CONTEXT = context
+
+
+def _in_worker(fn, item):
+    return fn(_WORKER_CONTEXT, item)
+
+
+def parallel_map(fn, items, jobs, context):
+    """fn(context, i) for i in items, in order, in up to `jobs` forked worker processes where the
+    platform forks (the context is inherited by the fork, not pickled per call). Each result depends
+    on its item alone (the twin is seeded), so neither the number of workers nor the order in which
+    they finish changes any result."""
+    items = list(items)
+    if jobs <= 1 or len(items) <= 1 or 'fork' not in multiprocessing.get_all_start_methods():
+        for i in items:
+            yield fn(context, i)
+        return
+    fork = multiprocessing.get_context('fork')
+    with ProcessPoolExecutor(max_workers=min(jobs, len(items)), mp_context=fork,
+                             initializer=_set_worker_context, initargs=(context,)) as pool:
+        yield from pool.map(partial(_in_worker, fn), items)
 
 
 def most_regular(score_by_scatter):

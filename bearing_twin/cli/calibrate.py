@@ -15,6 +15,9 @@ def add_arguments(p):
                    help='fault of the faulty record, e.g. outer_race@6:00 (default: the analysis verdict; '
                         'outer race at the centre of the load zone, 6:00)')
     p.add_argument('--out', required=True, help='configuration file to write (.yaml)')
+    p.add_argument('--jobs', type=int, default=None, metavar='N',
+                   help='processes evaluating fault candidates side by side (default: the cores available; '
+                        'the result does not depend on it)')
     p.add_argument('--report', default=None, metavar='DIR', help='directory for report.md, calibration.json '
                    'and the fitted spectrum')
 
@@ -26,6 +29,8 @@ def run(args) -> int:
     from bearing_twin.errors import UserError
     if Path(args.out).suffix.lower() not in ('.yaml', '.yml'):
         raise UserError(f'--out {args.out}: the configuration file name must end in .yaml')
+    if args.jobs is not None and args.jobs < 1:
+        raise UserError(f'--jobs {args.jobs}: must be at least 1')
     from tqdm import tqdm
     bar = tqdm(desc='calibrate', unit='step', disable=not sys.stderr.isatty(), leave=False)
 
@@ -35,7 +40,7 @@ def run(args) -> int:
 
     try:
         cal = calibrate(args.recordings, args.bearing, channel=args.channel, fs=args.fs, rpm=args.rpm,
-                        fault=args.fault, progress=tick)
+                        fault=args.fault, progress=tick, jobs=args.jobs)
     finally:
         bar.close()
     out = write_config(cal, args.out)

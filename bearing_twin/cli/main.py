@@ -24,6 +24,7 @@ SUBCOMMANDS = {
     'import': 'import_',
     'compare': 'compare',
     'calibrate': 'calibrate',
+    'bench-calibrate': 'bench_calibrate',
     'bench-bags': 'bench_bags',
     'view': 'view',
     'bench-rerun': 'bench_rerun',
