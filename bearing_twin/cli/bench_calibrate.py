@@ -48,13 +48,8 @@ def run(args):
     from bearing_twin.calibration.config_out import write_config
     from bearing_twin.calibration.fit import calibrate
     from bearing_twin.cli.bench_dataset import _cpu_s, _machine
-    from bearing_twin.errors import UserError
-    try:
-        counts = [int(j) for j in args.jobs.split(',')]
-    except ValueError:
-        raise UserError(f'--jobs {args.jobs!r}: expected counts such as 1,2') from None
-    if not counts or any(not 1 <= j <= 64 for j in counts):
-        raise UserError(f'--jobs {args.jobs!r}: each count must be in [1, 64]')
+    from bearing_twin.cli.common import process_counts
+    counts = process_counts(args.jobs, '--jobs', 64)
     figures = {'machine': _machine(), 'load_average_before': list(os.getloadavg()), 'jobs': {}}
     with tempfile.TemporaryDirectory(prefix='bench-calibrate-') as tmp:
         tmp = Path(tmp)

@@ -31,7 +31,7 @@ def _machine():
 
 
 def run(args):
-    from bearing_twin.cli.common import positive_duration
+    from bearing_twin.cli.common import positive_duration, process_counts
     from bearing_twin.dataset.runner import run_sweep
     from bearing_twin.dataset.spec import parse_spec
     from bearing_twin.errors import UserError
@@ -39,12 +39,7 @@ def run(args):
     if not 1 <= args.runs <= 100000:
         raise UserError(f'--runs {args.runs}: must be in [1, 100000]')
     duration = positive_duration(args.duration)
-    try:
-        counts = [int(w) for w in args.workers.split(',')]
-    except ValueError:
-        raise UserError(f'--workers {args.workers!r}: expected counts such as 1,2') from None
-    if not counts or any(not 1 <= w <= 256 for w in counts):
-        raise UserError(f'--workers {args.workers!r}: each count must be in [1, 256]')
+    counts = process_counts(args.workers, '--workers', 256)
     raw = load_yaml(config_dir() / 'datasets' / 'bench.yaml')
     raw.update(repeats=args.runs, duration_s=duration)
     spec = parse_spec(raw, where='bench.yaml')

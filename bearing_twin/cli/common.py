@@ -39,6 +39,17 @@ def positive_duration(text):
     return v
 
 
+def process_counts(text, option, most):
+    """'1,2' -> [1, 2]: the worker counts a benchmark times, each in [1, most]."""
+    try:
+        counts = [int(w) for w in text.split(',')]
+    except ValueError:
+        raise UserError(f'{option} {text!r}: expected counts such as 1,2') from None
+    if not counts or any(not 1 <= w <= most for w in counts):
+        raise UserError(f'{option} {text!r}: each count must be in [1, {most}]')
+    return counts
+
+
 def add_detector_arguments(parser):
     parser.add_argument('--pfa', type=float, default=None,
                         help='false-alarm probability per record of the fault flags (default 1e-3)')
