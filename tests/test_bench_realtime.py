@@ -59,3 +59,21 @@ def test_the_paced_probe_reports_what_it_measured_when_stopped_early():
     assert proc.returncode == 0
     assert res is not None and 1 <= res['ticks'] < 6000
     assert 0.0 <= res['lag_p50_ms'] <= res['lag_p99_ms'] <= res['lag_max_ms']
+
+
+def test_healthy_spans_end_at_the_twins_stamp_of_the_fault_change():
+    """The twin applies a fault from the next chunk it computes, stamped before the parameter reply:
+    a fault verdict on a window that holds those samples is no false alarm."""
+    t0 = 10 * NS
+    chunks = [(t0 + k * 20_000_000, CHUNK) for k in range(300)]
+    reply = t0 + 5 * NS
+    applied = reply - 40_000_000                     # the chunk the twin computed next
+    twin = [(t0, {**_status(1.0, 0.2), 'faults': 'none', 'faults_since_ns': str(t0)}),
+            (reply - 10_000_000, {**_status(5.0, 1.0), 'faults': 'outer_race',
+                                  'faults_since_ns': str(applied)})]
+    verdicts = [(reply + NS, _verdict('outer_race', applied - NS, reply - 20_000_000))]
+    f = figures(chunks, verdicts, twin, [(reply, 'inject')], 'outer_race')
+    assert f['false_alarms'] == 0
+    # without the twin's stamp the same window lies inside the healthy span by wall time
+    f = figures(chunks, verdicts, [(0, _status(5.0, 1.0))], [(reply, 'inject')], 'outer_race')
+    assert f['false_alarms'] == 1

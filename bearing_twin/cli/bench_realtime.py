@@ -192,7 +192,7 @@ def figures(chunks, verdicts, twin, events, location) -> dict:
     out.update(_drop_figures(chunks, fs))
     out.update(_analysis_figures(verdicts))
     out.update(_delay_figures(chunks, verdicts, fs))
-    out.update(_detection_figures(events, verdicts, location))
+    out.update(_detection_figures(events, verdicts, location, twin))
     return out
 
 
@@ -250,17 +250,34 @@ def _delay_figures(chunks, verdicts, fs) -> dict:
                 newest_sample_to_verdict_s_p50=pct(news, 50))
 
 
-def _detection_figures(events, verdicts, location) -> dict:
-    """Delay from each injection (removal) to the first verdict of the fault (of healthy); false alarms:
-    a fault verdict on a window wholly inside a healthy span."""
+def _change_stamps(events, twin):
+    """Each fault change at the twin's own stamp of it (faults_since_ns of its first status with the new
+    faults), else at the wall time of the parameter reply. The twin applies a change from the next chunk
+    it computes, whose stamp can lie before the reply: spans by wall time would count the windows that
+    hold those samples as healthy."""
+    out, since = [], 0
+    for t_ev, kind in events:
+        faulty = kind == 'inject'
+        s = next((v for now, v in twin if now >= since and 'faults_since_ns' in v
+                  and (v.get('faults', 'none') != 'none') == faulty), None)
+        out.append(int(s['faults_since_ns']) if s else t_ev)
+        since = t_ev
+    return out
+
+
+def _detection_figures(events, verdicts, location, twin=()) -> dict:
+    """Delay from each injection (removal) to the first verdict of the fault (of healthy), from the wall
+    time of the parameter reply; false alarms: a fault verdict on a window wholly inside a healthy span,
+    the spans bounded by the twin's stamps of the changes."""
     detections, recoveries = [], []
     for k, (t_ev, kind) in enumerate(events):
         t_next = events[k + 1][0] if k + 1 < len(events) else float('inf')
         target = location if kind == 'inject' else 'healthy'
         hit = next((now for now, v in verdicts if t_ev < now < t_next and v['verdict'] == target), None)
         (detections if kind == 'inject' else recoveries).append(None if hit is None else (hit - t_ev) * 1e-9)
+    stamped = [(t, kind) for t, (_, kind) in zip(_change_stamps(events, twin), events)]
     healthy_spans, prev = [], (0, 'remove')
-    for ev in events + [(2 ** 63, 'inject')]:
+    for ev in stamped + [(2 ** 63, 'inject')]:
         if prev[1] == 'remove':
             healthy_spans.append((prev[0], ev[0]))
         prev = ev
