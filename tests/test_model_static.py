@@ -18,16 +18,16 @@ def test_structure_matrices_reproduce_the_kernel_equations(twin):
     a, b, g = structure_matrices(p)
     rng = np.random.default_rng(1)
     for _ in range(5):
-        x, f = rng.normal(size=K.N_BEARING) * 1e-6, rng.normal(size=2) * 100.0
+        x, f = rng.normal(size=K.N_BEARING) * 1e-6, rng.normal(size=4) * 100.0
         dy = np.empty(K.N_BEARING)
-        K.bearing_rhs(p, x, f[0], f[1], dy)
+        K.bearing_rhs(p, x, *f, dy)
         np.testing.assert_allclose(a @ x + b @ f + g, dy, rtol=1e-12, atol=1e-12 * np.abs(dy).max())
 
 
 def test_the_initial_bearing_state_is_balanced(twin):
     a, b, g = structure_matrices(twin._prm)
     st = twin._state
-    acc = (a @ st[K.BEARING] + b @ st[[K.S_FX, K.S_FY]] + g)[5:]
+    acc = (a @ st[K.BEARING] + b[:, :2] @ st[[K.S_FX, K.S_FY]] + g)[5:]
     assert np.abs(acc).max() < 1e-6                    # m/s^2, against gravity's 9.8
 
 

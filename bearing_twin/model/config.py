@@ -23,7 +23,7 @@ RPM = 2 * math.pi / 60
 TOP_KEYS = {'description', 'base', 'motor', 'bearing', 'structure', 'sensor', 'operating', 'faults',
             'simulation', 'path', 'background'}
 OPERATING = {'speed_setpoint_rpm': 1500.0, 'load_torque_n_m': 0.0, 'initial_speed_rpm': 'steady',
-             'external_load_x_n': 0.0, 'external_load_y_n': 0.0}
+             'external_load_x_n': 0.0, 'external_load_y_n': 0.0, 'unbalance_kg_m': 0.0}
 SIMULATION = {'sample_rate_hz': 50000.0, 'bearing_substeps': 4, 'seed': 0, 'friction_coefficient': 0.001,
               'friction_radius': 'pitch', 'slip_rad': 0.002}
 PARAM_KINDS = {'motor': 'motors', 'bearing': 'bearings', 'structure': 'structures', 'sensor': 'sensors'}
@@ -50,6 +50,7 @@ class TwinConfig:
     data: dict
     path: PathParams = None                # transmission path to the sensor (model/transmission.py)
     background: BackgroundParams = None    # the machine's own vibration, added at the sensor
+    unbalance_kg_m: float = 0.0            # the shaft's rotating unbalance (mass x eccentricity)
 
 
 def scenario_names():
@@ -198,6 +199,7 @@ def resolve(raw) -> TwinConfig:
         init_rad = check_number('operating.initial_speed_rpm', init, 0, 6000) * RPM
     fext = (check_number('operating.external_load_x_n', op['external_load_x_n'], -1e5, 1e5),
             check_number('operating.external_load_y_n', op['external_load_y_n'], -1e5, 1e5))
+    unbalance = check_number('operating.unbalance_kg_m', op['unbalance_kg_m'], 0, 0.1)
     fs = check_number('simulation.sample_rate_hz', sim['sample_rate_hz'], 1000, 500000)
     nsub = check_int('simulation.bearing_substeps', sim['bearing_substeps'], 1, 1000)
     seed = check_int('simulation.seed', sim['seed'], 0, 2 ** 31 - 1)
@@ -218,7 +220,7 @@ def resolve(raw) -> TwinConfig:
                       initial_speed_rad_s=init_rad, external_load_n=fext, sample_rate_hz=fs,
                       bearing_substeps=nsub, seed=seed, friction_coefficient=mu,
                       friction_radius_m=r_fric, slip_rad=slip, data=resolved, path=path,
-                      background=background)
+                      background=background, unbalance_kg_m=unbalance)
 
 
 _DEFAULT_SETS = {'motor': '0p37kw_4pole', 'bearing': '6203_paper', 'structure': 'sawalhi_randall_2008',

@@ -26,7 +26,8 @@ P_MS, P_KS, P_CS, P_MP, P_KP, P_CP, P_MR, P_KR, P_CR, P_G = range(14, 24)
 P_NB, P_KRE, P_GAMMA, P_CLEAR, P_CAGE, P_SPIN, P_MU, P_RFRIC, P_SLIP, P_FEXTX, P_FEXTY = range(24, 35)
 P_FS, P_NSUB, P_NOISE, P_UNBAL, P_ELEC, P_AA = range(35, 41)
 P_XS0, P_YS0 = range(41, 43)
-N_PRM = 43
+P_UNBALANCE = 43        # rotating unbalance of the shaft, kg m: force U omega^2 turning with the shaft
+N_PRM = 44
 
 # --- layout of the state vector ``st`` --------------------------------------------------------------
 S_LSD, S_LSQ, S_LRD, S_LRQ, S_W, S_TH, S_FE, S_THE = range(8)
@@ -261,20 +262,32 @@ def electromech_rhs(prm, y, fe, t_load, fn_sum, t_contact, dy):
 
 
 @njit(cache=True)
-def bearing_rhs(prm, y, fx, fy, dy):
-    """d/dt of the 10 bearing states (Eqs 35-39), contact forces given: the one statement of the
-    linear structure. The reference integrator calls it; twin.structure_matrices reads the matrices of
-    the twin's exponential integrator off it; the outer-ring rows are _pedestal_rows."""
+def bearing_rhs(prm, y, fx, fy, ux, uy, dy):
+    """d/dt of the 10 bearing states (Eqs 35-39), contact forces (fx, fy) and the force on the shaft
+    that turns with it (ux, uy: the unbalance, see unbalance_force) given: the one statement of the linear
+    structure. The reference integrator calls it; twin.structure_matrices reads the matrices of the
+    twin's exponential integrator off it; the outer-ring rows are _pedestal_rows."""
     ms, mr = prm[P_MS], prm[P_MR]
     g = prm[P_G]
     # Gravity of the pedestal and resonator goes into their foundation, not through the balls: their
     # coordinates are measured from their own static sag (see twin.structure_matrices).
     for j in range(5):
         dy[j] = y[5 + j]
-    dy[5] = (-fx - prm[P_CS] * y[5] - prm[P_KS] * (y[0] - prm[P_XS0]) + prm[P_FEXTX]) / ms
-    dy[6] = (-fy - prm[P_CS] * y[6] - prm[P_KS] * (y[1] - prm[P_YS0]) + prm[P_FEXTY]) / ms - g
+    dy[5] = (-fx - prm[P_CS] * y[5] - prm[P_KS] * (y[0] - prm[P_XS0]) + prm[P_FEXTX] + ux) / ms
+    dy[6] = (-fy - prm[P_CS] * y[6] - prm[P_KS] * (y[1] - prm[P_YS0]) + prm[P_FEXTY] + uy) / ms - g
     dy[7], dy[8] = _pedestal_rows(prm, y, 0, fx, fy)
     dy[9] = (-prm[P_CR] * (y[9] - y[8]) - prm[P_KR] * (y[4] - y[3])) / mr
+
+
+@njit(cache=True, inline='always')
+def unbalance_force(prm, omega, theta):
+    """The rotating force of the shaft's unbalance U (kg m) at speed omega and shaft angle theta:
+    U omega^2 along the shaft's angle (at theta = 0 along +x)."""
+    u = prm[P_UNBALANCE]
+    if u == 0.0:
+        return 0.0, 0.0
+    f = u * omega * omega
+    return f * math.cos(theta), f * math.sin(theta)
 
 
 @njit(cache=True)
@@ -343,32 +356,33 @@ def _biquads(sos, zst, base, x):
 
 
 @njit(cache=True, inline='always')
-def _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa):
+def _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, ux0, uy0, xa):
     """xa = e^{hA} xb + h phi1(hA) (B f0 + g): the linear structure over one sub-step with the forces
-    of its start. The x and y motions are uncoupled in the structure: e^{hA} is two blocks."""
+    of its start (contact forces in B's columns 0-1, the shaft's unbalance in 2-3). The x and y motions
+    are uncoupled in the structure: e^{hA} is two blocks."""
     for jj in range(4):
         j = X_BLOCK[jj]
-        acc = etd_g1[j] + etd_b1[j, 0] * fx0
+        acc = etd_g1[j] + etd_b1[j, 0] * fx0 + etd_b1[j, 2] * ux0
         for ii in range(4):
             acc += etd_e[j, X_BLOCK[ii]] * xb[X_BLOCK[ii]]
         xa[j] = acc
     for jj in range(6):
         j = Y_BLOCK[jj]
-        acc = etd_g1[j] + etd_b1[j, 1] * fy0
+        acc = etd_g1[j] + etd_b1[j, 1] * fy0 + etd_b1[j, 3] * uy0
         for ii in range(6):
             acc += etd_e[j, Y_BLOCK[ii]] * xb[Y_BLOCK[ii]]
         xa[j] = acc
 
 
 @njit(cache=True, inline='always')
-def _etd_correct(etd_b2, xa, dfx, dfy, xb):
+def _etd_correct(etd_b2, xa, dfx, dfy, dux, duy, xb):
     """xb = xa + h phi2(hA) B (f_a - f0): ETD2RK's correction for the forces' change across the step."""
     for jj in range(4):
         j = X_BLOCK[jj]
-        xb[j] = xa[j] + etd_b2[j, 0] * dfx
+        xb[j] = xa[j] + etd_b2[j, 0] * dfx + etd_b2[j, 2] * dux
     for jj in range(6):
         j = Y_BLOCK[jj]
-        xb[j] = xa[j] + etd_b2[j, 1] * dfy
+        xb[j] = xa[j] + etd_b2[j, 1] * dfy + etd_b2[j, 3] * duy
 
 
 @njit(cache=True, inline='always')
@@ -472,12 +486,14 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
         fx1 = fx0
         fy1 = fy0
         fn1 = st[S_FN]
+        ux0, uy0 = unbalance_force(prm, st[S_W], th0)
         for m in range(n_sub):
             th = th0 + (th1 - th0) * (m + 1) / n_sub
             ball_geometry(prm, faults, seed, th, offsets, cosb, sinb, depth, slope)
-            _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, xa)
+            ux1, uy1 = unbalance_force(prm, st[S_W], th)
+            _etd_linear(etd_e, etd_b1, etd_g1, xb, fx0, fy0, ux0, uy0, xa)
             fxa, fya, fna, tca = contact_forces(prm, xa[0] - xa[2], xa[1] - xa[3], cosb, sinb, depth, slope)
-            _etd_correct(etd_b2, xa, fxa - fx0, fya - fy0, xb)
+            _etd_correct(etd_b2, xa, fxa - fx0, fya - fy0, ux1 - ux0, uy1 - uy0, xb)
             fx1, fy1, fn1, tc1 = contact_forces(prm, xb[0] - xb[2], xb[1] - xb[3], cosb, sinb, depth,
                                                 slope)
             fn_acc += fn1
@@ -490,6 +506,8 @@ def run_chunk(prm, faults, etd_e, etd_b1, etd_g1, etd_b2, sos, st, n, sample0, s
                 ay = _biquads(sos, st, S_FILT + 4, ay)
             fx0 = fx1
             fy0 = fy1
+            ux0 = ux1
+            uy0 = uy1
         st[S_FX] = fx1
         st[S_FY] = fy1
         st[S_FN] = fn1
@@ -513,7 +531,8 @@ def _full_rhs(prm, faults, seed, y, fe, t_load, offsets, cosb, sinb, depth, slop
     ball_geometry(prm, faults, seed, y[5], offsets, cosb, sinb, depth, slope)
     fx, fy, fn, tc = contact_forces(prm, y[6] - y[8], y[7] - y[9], cosb, sinb, depth, slope)
     electromech_rhs(prm, y[:6], fe, t_load, fn, tc, em)
-    bearing_rhs(prm, y[6:], fx, fy, bdy)
+    ux, uy = unbalance_force(prm, y[4], y[5])
+    bearing_rhs(prm, y[6:], fx, fy, ux, uy, bdy)
     for j in range(6):
         dy[j] = em[j]
     for j in range(10):

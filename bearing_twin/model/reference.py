@@ -112,7 +112,8 @@ class NumpyModel:
               - p[K.P_TLOSS] * sgn - p[K.P_BLOSS] * y[4]) / p[K.P_J]
         elec = [v - p[K.P_RS] * isd + we * y[1], -p[K.P_RS] * isq - we * y[0],
                 -p[K.P_RR] * ird + (we - wr) * y[3], -p[K.P_RR] * irq - (we - wr) * y[2]]
-        bear = self.a @ y[6:] + self.b @ np.array([fx, fy]) + self.g
+        ux, uy = K.unbalance_force(p, y[4], y[5])
+        bear = self.a @ y[6:] + self.b @ np.array([fx, fy, ux, uy]) + self.g
         return np.concatenate([elec, [dw, y[4]], bear])
 
 

@@ -54,6 +54,7 @@ def parameter_vector(cfg):
     p[K.P_CLEAR], p[K.P_CAGE], p[K.P_SPIN] = g.radial_clearance_m, g.cage_ratio, g.spin_ratio
     p[K.P_MU], p[K.P_RFRIC], p[K.P_SLIP] = cfg.friction_coefficient, cfg.friction_radius_m, cfg.slip_rad
     p[K.P_FEXTX], p[K.P_FEXTY] = cfg.external_load_n
+    p[K.P_UNBALANCE] = cfg.unbalance_kg_m
     p[K.P_FS], p[K.P_NSUB] = cfg.sample_rate_hz, cfg.bearing_substeps
     p[K.P_NOISE] = sen.noise_density_m_s2_per_sqrt_hz
     p[K.P_UNBAL], p[K.P_ELEC] = sen.unbalance_m_s2, sen.electrical_m_s2
@@ -71,7 +72,8 @@ def fault_table(faults, geometry):
 
 
 def structure_matrices(p):
-    """Linear part of Eqs (35)-(39): x' = A x + B (Fx, Fy) + g, x = [xs ys xp yp yr, velocities].
+    """Linear part of Eqs (35)-(39): x' = A x + B (Fx, Fy, Ux, Uy) + g, x = [xs ys xp yp yr, velocities],
+    (Fx, Fy) the contact forces, (Ux, Uy) the shaft's rotating unbalance force.
 
     Two readings of the printed equations, needed for the bearing to carry load at all with the
     Sawalhi & Randall stiffnesses: the weight of pedestal and resonator sags their own supports, not the
@@ -88,15 +90,17 @@ def structure_matrices(p):
     n = K.N_BEARING
     linear = p.copy()
     linear[[K.P_XS0, K.P_YS0, K.P_FEXTX, K.P_FEXTY, K.P_G]] = 0.0
-    a, b, g = np.zeros((n, n)), np.zeros((n, 2)), np.zeros(n)
+    a, b, g = np.zeros((n, n)), np.zeros((n, 4)), np.zeros(n)
     zero, unit = np.zeros(n), np.zeros(n)
     for j in range(n):
         unit[:] = 0.0
         unit[j] = 1.0
-        K.bearing_rhs(linear, unit, 0.0, 0.0, a[:, j])
-    K.bearing_rhs(linear, zero, 1.0, 0.0, b[:, 0])
-    K.bearing_rhs(linear, zero, 0.0, 1.0, b[:, 1])
-    K.bearing_rhs(p, zero, 0.0, 0.0, g)
+        K.bearing_rhs(linear, unit, 0.0, 0.0, 0.0, 0.0, a[:, j])
+    for j in range(4):
+        forces = np.zeros(4)
+        forces[j] = 1.0
+        K.bearing_rhs(linear, zero, *forces, b[:, j])
+    K.bearing_rhs(p, zero, 0.0, 0.0, 0.0, 0.0, g)
     for m in (a, b, g):
         m += 0.0                    # -0.0 where a zero state met a negative coefficient: make it 0.0
     return a, b, g
@@ -115,8 +119,8 @@ def etd_matrices(p):
     e, phi1, phi2 = em[:n, :n], em[:n, n:2 * n], em[:n, 2 * n:]
     xs, ys = list(K.X_BLOCK), list(K.Y_BLOCK)
     # the kernel uses only the x-x and y-y blocks: the structure couples nothing across them
-    assert np.all(a[np.ix_(xs, ys)] == 0) and np.all(a[np.ix_(ys, xs)] == 0) and np.all(b[xs, 1] == 0) \
-        and np.all(b[ys, 0] == 0)
+    assert np.all(a[np.ix_(xs, ys)] == 0) and np.all(a[np.ix_(ys, xs)] == 0) \
+        and np.all(b[np.ix_(xs, [1, 3])] == 0) and np.all(b[np.ix_(ys, [0, 2])] == 0)
     return (np.ascontiguousarray(e), np.ascontiguousarray(h * phi1 @ b), h * phi1 @ g,
             np.ascontiguousarray(h * phi2 @ b))
 
@@ -137,7 +141,7 @@ def static_bearing_state(p, faults, theta_shaft, seed, shaft_support=True):
     def residual(x5):
         x = np.concatenate([x5, np.zeros(5)])
         fx, fy, _, _ = K.contact_forces(p, x[0] - x[2], x[1] - x[3], cosb, sinb, depth, slope)
-        return (a @ x + b @ np.array([fx, fy]) + g)[5:] * 1e3
+        return (a @ x + b[:, :2] @ np.array([fx, fy]) + g)[5:] * 1e3
 
     guess = np.array([0.0, -2e-6 - p[K.P_CLEAR], 0.0, -1e-7, -1e-7])
     x5, _, ok, message = fsolve(residual, guess, xtol=1e-14, full_output=True)
