@@ -21,21 +21,21 @@ def binomial_bound(n, p, tail=1e-3):
     return int(scipy.stats.binom.isf(tail, n, p))
 
 
-def noise(kind, seed, duration_s=2.0):
+def noise(kind, seed, duration_s=2.0, fs=FS, shaft=SHAFT, geometry=G):
     rng = np.random.default_rng(seed)
-    x = rng.standard_normal(int(duration_s * FS))
-    t = np.arange(x.size) / FS
+    x = rng.standard_normal(int(duration_s * fs))
+    t = np.arange(x.size) / fs
     if kind == 'pink':
         X = np.fft.rfft(x)
-        X[1:] /= np.sqrt(np.fft.rfftfreq(x.size, 1 / FS)[1:])
+        X[1:] /= np.sqrt(np.fft.rfftfreq(x.size, 1 / fs)[1:])
         x = np.fft.irfft(X, x.size)
     elif kind == 'shaft_and_cage_modulated':
         # healthy bearings show this too: unbalance at the shaft rate, uneven balls at the cage rate
-        x *= (1 + 0.3 * np.sin(2 * np.pi * SHAFT * t + rng.uniform(0, 6))
-              + 0.2 * np.sin(2 * np.pi * G.orders()['ftf'] * SHAFT * t + rng.uniform(0, 6)))
+        x *= (1 + 0.3 * np.sin(2 * np.pi * shaft * t + rng.uniform(0, 6))
+              + 0.2 * np.sin(2 * np.pi * geometry.orders()['ftf'] * shaft * t + rng.uniform(0, 6)))
     elif kind == 'shaft_and_supply_lines':
         for k in range(1, 6):
-            x += 0.5 * np.sin(2 * np.pi * k * SHAFT * t + rng.uniform(0, 6))
+            x += 0.5 * np.sin(2 * np.pi * k * shaft * t + rng.uniform(0, 6))
         x += 0.5 * np.sin(2 * np.pi * 60.0 * t) + 0.3 * np.sin(2 * np.pi * 120.0 * t)
     return x
 
@@ -46,6 +46,19 @@ def test_flagged_fraction_of_fault_free_noise_is_within_the_binomial_bound_of_pf
     s = DetectorSettings(pfa=PFA)
     flagged = sum(diagnose(noise(kind, seed), FS, SHAFT, G, s).verdict != 'healthy' for seed in range(N))
     assert flagged <= binomial_bound(N, PFA), (kind, flagged)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('fs, rpm, bearing', [(25600.0, 2100.0, '6205'), (48000.0, 1772.0, '6205'),
+                                              (64000.0, 1500.0, '6203'), (97656.0, 1500.0, '6205')])
+def test_the_rate_holds_at_other_sampling_rates_speeds_and_bearings(fs, rpm, bearing):
+    """One-second windows of white and pink noise (40 each) at the rates of other test rigs: the
+    statistics do not depend on the rate, the resolution or the geometry."""
+    g, s = bearing_by_designation(bearing), DetectorSettings(pfa=PFA)
+    for kind in ('white', 'pink'):
+        flagged = sum(diagnose(noise(kind, 3000 + seed, 1.0, fs, rpm / 60, g), fs, rpm / 60, g, s).verdict
+                      != 'healthy' for seed in range(40))
+        assert flagged <= binomial_bound(40, PFA), (kind, flagged)
 
 
 @pytest.mark.slow
