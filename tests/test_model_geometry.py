@@ -89,3 +89,16 @@ def test_angular_width_follows_the_raceway():
     assert outer == pytest.approx(1e-3 / ((29.74e-3 + 6.76e-3) / 2))
     assert inner > outer
     assert math.isclose(Fault(location='rolling_element', length_m=1e-3).angular_width(g), 1e-3 / 3.38e-3)
+
+
+def test_a_parameter_set_left_out_takes_its_default_and_can_still_be_set():
+    """A configuration without a structure entry (as `calibrate` writes them) uses the default set, and
+    --set on one of its entries changes that entry only; an inline set that names no set and leaves
+    entries out is refused with the missing entry's name."""
+    data = {'operating': {'speed_setpoint_rpm': 1200.0}}
+    base = load_config(data=data)
+    changed = load_config(data=data, overrides=['structure.pedestal_damping_n_s_per_m=22107'])
+    assert changed.structure.pedestal_damping_n_s_per_m == 22107.0
+    assert changed.structure.shaft_mass_kg == base.structure.shaft_mass_kg
+    with pytest.raises(UserError, match='structure.shaft_stiffness_n_per_m is missing'):
+        load_config(data={'structure': {'shaft_mass_kg': 3.0}})

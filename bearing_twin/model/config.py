@@ -97,6 +97,8 @@ def apply_override(data, text):
                         f'{", ".join(sorted(TOP_KEYS - {"base"}))})')
     node = data
     for i, p in enumerate(parts[:-1]):
+        if i == 0 and p in PARAM_KINDS and node.get(p) is None:
+            node[p] = {'set': _DEFAULT_SETS[p]}      # the set the configuration uses by default
         if i == 0 and p in PARAM_KINDS and isinstance(node.get(p), str):
             node[p] = {'set': node[p]}
         node = _child(node, p, parts[:i + 1], text, create=True)

@@ -2,7 +2,7 @@
 
 The numbers live in msg_config/params/*.yaml with their sources; this module only checks and holds them.
 """
-from dataclasses import dataclass, fields
+from dataclasses import MISSING, dataclass, fields
 import math
 
 from bearing_twin.errors import UserError
@@ -14,13 +14,11 @@ def _from_dict(cls, data: dict, prefix: str):
     extra = set(data) - known - {'description', 'source', 'set'}
     if extra:
         raise UserError(f'unknown key {prefix}.{sorted(extra)[0]} (known: {", ".join(sorted(known))})')
-    missing = [f.name for f in fields(cls) if f.name not in data and f.default is _REQUIRED]
+    missing = [f.name for f in fields(cls) if f.name not in data and f.default is MISSING]
     if missing:
-        raise UserError(f'{prefix}.{missing[0]} is missing')
+        raise UserError(f'{prefix}.{missing[0]} is missing (name a parameter set with {prefix}.set, '
+                        'or give every entry)')
     return cls(**{k: v for k, v in data.items() if k in known})
-
-
-_REQUIRED = None
 
 
 @dataclass(frozen=True)
