@@ -139,3 +139,23 @@ def test_depth_scatter_recovered_from_the_twins_own_output(true_scatter):
               for s in SCATTERS}
     chosen = most_regular(scores)
     assert chosen == true_scatter, scores
+
+
+def test_the_search_stretch_aims_at_the_whole_records_kurtosis():
+    """The fault search scores 4 s, but a few rare strong impacts later in the record are part of what
+    it shows: the kurtosis a candidate has to reach is the whole record's (a moment, which does not grow
+    with the length as the crest factor's maximum does)."""
+    from bearing_twin.analysis.detector import DetectorSettings, diagnose
+    from bearing_twin.analysis.synthetic import impulse_train_signal
+    from bearing_twin.calibration.fit import MAX_FIT_S, SEARCH_S, Record, _Target
+    from bearing_twin.model.bearing_geometry import bearing_by_designation
+    g = bearing_by_designation('6205')
+    y = impulse_train_signal(FS, MAX_FIT_S, g, SHAFT_HZ, 'outer_race', amplitude=5.0, seed=3).signal
+    late = np.arange(int(6 * FS), y.size, int(0.7 * FS))
+    y[late] += 60.0                                     # rare strong events after the first 4 s
+    d = diagnose(y, FS, SHAFT_HZ, g)
+    rec = Record('synthetic', y, FS, SHAFT_HZ, d.verdict, 'faulty', 'outer_race', d)
+    search = _Target(rec, g, TRUE_BG, DetectorSettings(), SEARCH_S)
+    whole, first = F.statistics(y)['kurtosis'], F.statistics(y[:int(SEARCH_S * FS)])['kurtosis']
+    assert whole > 1.5 * first
+    assert search.kurtosis == pytest.approx(whole, rel=1e-12)

@@ -11,7 +11,8 @@ filtering that response, not by re-simulating:
 3. for a faulty record, over a grid of fault shapes and sizes: simulate the twin's ring acceleration,
    fit the path (path.py) to the record's PSD, add the background, and score how the result looks
    like the record (kurtosis, crest factor, fault-line height, envelope-spectrum similarity, residual);
-   the best shape's size is refined by a bounded scalar minimisation (scipy.optimize.minimize_scalar);
+   the depth scatters are also scored on the whole record (rare strong impacts), and the best
+   candidates' sizes are refined by a bounded scalar minimisation (scipy.optimize.minimize_scalar);
    the candidates of a grid are independent and run side by side in forked worker processes;
 4. the background's broadband part is refitted to what the healthy record shows beyond the healthy
    twin seen through the fitted path, and the path refitted with it.
@@ -222,7 +223,10 @@ class _Target:
         self.line_spacing = float(ff[{'outer_race': 'bpfo', 'inner_race': 'bpfi'}.get(rec.fault_type, 'bsf')])
         if rec.fault_type == 'rolling_element':
             self.line_spacing *= 2
-        self.stats = F.statistics(self.x)
+        # the kurtosis to reach is the whole record's (up to MAX_FIT_S), also on the shorter search
+        # stretch: a moment does not grow with the length as a maximum does, and rare strong impacts
+        # are part of what the record shows
+        self.kurtosis = F.statistics(rec.signal[:int(round(MAX_FIT_S * self.fs))])['kurtosis']
 
     def bg_psd(self, shaft_hz, supply_hz):
         return background_psd(self.bg, self.f, self.fs) + _line_psd(self.bg, self.f, shaft_hz, supply_hz)
@@ -234,13 +238,13 @@ class _Target:
         p_bg = background_psd(bg, f, self.fs) + _line_psd(bg, f, shaft, supply)
         bg_var = float(np.sum(background_psd(bg, f, self.fs)) * (f[1] - f[0]))
         pf = fit_path(f, self.p, pa, p_bg, self.fs, min_bin_hz=2 * self.line_spacing,
-                      kurtosis=(sim['accel_y'], self.stats['kurtosis'], bg_var))
+                      kurtosis=(sim['accel_y'], self.kurtosis, bg_var))
         bg = _fill_background(f, self.p, pa, pf.path, bg, self.fs)
         y = synthesize(sim, pf.path, bg, self.fs)
         fig = figures(self.x, self.fs, self.diagnosis, y, self.fs, shaft, self.geometry, self.settings)
         fam = self.rec.fault_type
         line = fig['fault_line_db_difference'].get(fam, float('nan'))
-        terms = [math.log(fig['kurtosis_twin'] / fig['kurtosis_recorded']) / math.log(1 + KURTOSIS_TOL),
+        terms = [math.log(fig['kurtosis_twin'] / self.kurtosis) / math.log(1 + KURTOSIS_TOL),
                  math.log(fig['crest_factor_twin'] / fig['crest_factor_recorded']) / math.log(1 + CREST_TOL),
                  (line / LINE_TOL_DB) if math.isfinite(line) else 3.0,
                  (1 - fig['envelope_spectrum_similarity']) / SIMILARITY_TOL,
@@ -456,14 +460,25 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
     # (irregular impacts of one spall are weaker on average)
     evaluate_all([(shape, slip, L, sc) for sc in SCATTERS for L in grid])
     by_size = {sc: {L: score(shape, slip, L, sc)[0][0] for L in grid} for sc in SCATTERS}
-    scatter = most_regular({sc: min(v.values()) for sc, v in by_size.items()})
-    length = min(by_size[scatter], key=by_size[scatter].get)
-    best = by_size[scatter][length]
-    i = int(np.flatnonzero(grid == length)[0])
-    a, b = math.log(grid[max(0, i - 1)]), math.log(grid[min(grid.size - 1, i + 1)])
-    opt = minimize_scalar(lambda u: score(shape, slip, math.exp(u), scatter)[0][0], bounds=(a, b),
-                          method='bounded', options={'xatol': 0.05, 'maxiter': 6})
-    length = math.exp(opt.x) if opt.fun < best else length
+    # irregular impacts show in rare strong ones, which a few seconds may not hold (nor the twin's
+    # few seconds): each scatter, at its best size on the search stretch, is also scored on the whole
+    # record; the scatter the search picks and the one the whole record picks each get their size
+    # refined, and the whole record decides between them
+    best_size = {sc: min(v, key=v.get) for sc, v in by_size.items()}
+    evaluate_all([(shape, slip, best_size[sc], sc, target) for sc in SCATTERS])
+    whole = {sc: score(shape, slip, best_size[sc], sc, target)[0][0] for sc in SCATTERS}
+    finalists = {}
+    for sc in sorted({most_regular({k: v[best_size[k]] for k, v in by_size.items()}), most_regular(whole)}):
+        length = best_size[sc]
+        finalists[(sc, length)] = whole[sc]
+        i = int(np.flatnonzero(grid == length)[0])
+        a, b = math.log(grid[max(0, i - 1)]), math.log(grid[min(grid.size - 1, i + 1)])
+        opt = minimize_scalar(lambda u, sc=sc: score(shape, slip, math.exp(u), sc)[0][0], bounds=(a, b),
+                              method='bounded', options={'xatol': 0.05, 'maxiter': 6})
+        if opt.fun < by_size[sc][length]:
+            refined = math.exp(opt.x)
+            finalists[(sc, refined)] = score(shape, slip, refined, sc, target)[0][0]
+    scatter, length = min(finalists, key=finalists.get)
     if length <= lo * 1.05 or length >= hi / 1.05:
         raise UserError(f'{_name(rec.file)}: the {loc} spall size hit its bound ({length * 1e3:.3f} mm; '
                         f'allowed {lo * 1e3:g}-{hi * 1e3:.3g} mm): '
