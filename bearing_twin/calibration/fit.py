@@ -468,7 +468,8 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
     evaluate_all([(shape, slip, best_size[sc], sc, target) for sc in SCATTERS])
     whole = {sc: score(shape, slip, best_size[sc], sc, target)[0][0] for sc in SCATTERS}
     finalists = {}
-    for sc in sorted({most_regular({k: v[best_size[k]] for k, v in by_size.items()}), most_regular(whole)}):
+    on_search = {sc: v[best_size[sc]] for sc, v in by_size.items()}
+    for sc in sorted({most_regular(on_search), most_regular(whole)}):
         length = best_size[sc]
         finalists[(sc, length)] = whole[sc]
         i = int(np.flatnonzero(grid == length)[0])
