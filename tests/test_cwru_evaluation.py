@@ -16,6 +16,7 @@ pytestmark = [pytest.mark.slow,          # the analysis of every record of the r
 # Measured with DetectorSettings() (docs/analysis.md): floors against regressions, not targets met.
 MEASURED_CORRECT = 22
 MEASURED_CONFIDENTLY_WRONG = 3   # B007_0, B007_1 (BPFO lines), OR014@6_1 (a BPFI line)
+MEASURED_CALLED_HEALTHY = 3      # IR028_0, IR028_1, OR014@6_0; B014_0 and B014_1 are unclear (impulsive)
 
 
 @pytest.fixture(scope='module')
@@ -41,6 +42,10 @@ def test_no_window_of_the_normal_record_is_called_faulty(evaluation):
 
 def test_no_more_confidently_wrong_than_measured(evaluation):
     assert evaluation.counts()['confidently_wrong'] <= MEASURED_CONFIDENTLY_WRONG
+
+
+def test_no_more_faults_called_healthy_than_measured(evaluation):
+    assert evaluation.counts()['called_healthy'] <= MEASURED_CALLED_HEALTHY
 
 
 def test_no_regression_of_located_records(evaluation):

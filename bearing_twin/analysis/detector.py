@@ -12,9 +12,10 @@ Pipeline (one fixed set of settings for every input):
 4. each fault family's own lines tested against a spectrum without cyclostationarity there
    (significance.py), corrected for the lines, windows, bands, spectra and families looked at, so that
    a record with no fault is flagged with probability at most `pfa`;
-5. healthy where no family is significant; otherwise the strongest significant family, with a
-   confidence that estimates the probability that the verdict is right (confidence.py); 'unclear'
-   where two families are significant and neither is likely right.
+5. healthy where no family is significant, unless the record is more impulsive than noise without
+   impacts can be (impulsiveness.py): then 'unclear'; otherwise the strongest significant family,
+   with a confidence that estimates the probability that the verdict is right (confidence.py);
+   'unclear' where two families are significant and neither is likely right.
 """
 from dataclasses import dataclass, field
 import math
@@ -24,6 +25,7 @@ import numpy as np
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from bearing_twin.analysis.confidence import fault_confidence, healthy_confidence
 from bearing_twin.analysis.envelope import band_squared_envelope_spectra, squared_envelope_spectrum
+from bearing_twin.analysis.impulsiveness import impulsiveness
 from bearing_twin.analysis.indicators import FAULT_TYPES, family_evidence
 from bearing_twin.analysis.kurtogram import fast_kurtogram
 from bearing_twin.analysis.order_tracking import angular_resample
@@ -173,7 +175,9 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
     max_f = min(settings.max_envelope_orders * shaft_hz, fs_an / 2)
     speed = (shaft_hz, _speed_error(details, settings))
     spectra = _spectra(x, y, fs_an, ff, geometry, speed, max_f, settings, details)
+    details['impulsiveness'] = impulsiveness(x, settings.pfa)
     verdict, confidence, lead, decades = _decide(spectra, x.size / fs_an, ff, settings, details)
+    details['impulsiveness'] = details['impulsiveness'].to_dict()
     best = min(spectra, key=lambda s: s['lp'][lead])
     details['method'] = best['method']
     details['candidates'] = [{'method': s['method'], 'band_hz': [float(b) for b in s['band_hz']],
@@ -350,6 +354,13 @@ def _decide(spectra, duration_s, ff, settings, details):
         if conf < 0.9:
             evidence.append(f'a small fault could be missed: {periods:.0f} impact periods in '
                             f'{duration_s:.2f} s')
+        imp = details['impulsiveness']
+        if imp.impulsive:
+            # impacts are there, but no family's lines locate them: the healthy verdict would be
+            # wrong about the impacts, and any fault verdict a guess
+            evidence.append(f'impulsive: kurtosis {imp.kurtosis:.1f}, above the {imp.threshold:.2f} that '
+                            'noise without impacts reaches under any sinusoidal modulation: unclear')
+            return 'unclear', round(1.0 - conf, 4), lead, own
         return 'healthy', conf, lead, own
     ranked = sorted(significant, key=lambda t: -own[t])
     lead = ranked[0]
