@@ -25,7 +25,7 @@ import numpy as np
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from bearing_twin.analysis.confidence import fault_confidence, healthy_confidence
 from bearing_twin.analysis.envelope import band_squared_envelope_spectra, squared_envelope_spectrum
-from bearing_twin.analysis.impulsiveness import impulsiveness
+from bearing_twin.analysis.impulsiveness import MODULATED_NOISE_MAX_KURTOSIS, impulsiveness
 from bearing_twin.analysis.indicators import FAULT_TYPES, family_evidence
 from bearing_twin.analysis.kurtogram import fast_kurtogram
 from bearing_twin.analysis.order_tracking import angular_resample
@@ -175,9 +175,9 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
     max_f = min(settings.max_envelope_orders * shaft_hz, fs_an / 2)
     speed = (shaft_hz, _speed_error(details, settings))
     spectra = _spectra(x, y, fs_an, ff, geometry, speed, max_f, settings, details)
-    details['impulsiveness'] = impulsiveness(x, settings.pfa)
-    verdict, confidence, lead, decades = _decide(spectra, x.size / fs_an, ff, settings, details)
-    details['impulsiveness'] = details['impulsiveness'].to_dict()
+    imp = impulsiveness(x, settings.pfa)
+    details['impulsiveness'] = imp.to_dict()
+    verdict, confidence, lead, decades = _decide(spectra, x.size / fs_an, ff, settings, details, imp)
     best = min(spectra, key=lambda s: s['lp'][lead])
     details['method'] = best['method']
     details['candidates'] = [{'method': s['method'], 'band_hz': [float(b) for b in s['band_hz']],
@@ -323,7 +323,7 @@ def _kurtogram_band(r, fs, ff, settings):
     return kg if np.isfinite(kg.kurtosis) else fast_kurtogram(r, fs, settings.kurtogram_max_level, **kw)
 
 
-def _decide(spectra, duration_s, ff, settings, details):
+def _decide(spectra, duration_s, ff, settings, details, imp):
     """(verdict, confidence, leading family, family evidence in decades corrected for the spectra).
 
     A family is significant where its own lines' p-value, times the number of spectra looked at, is at
@@ -354,12 +354,13 @@ def _decide(spectra, duration_s, ff, settings, details):
         if conf < 0.9:
             evidence.append(f'a small fault could be missed: {periods:.0f} impact periods in '
                             f'{duration_s:.2f} s')
-        imp = details['impulsiveness']
         if imp.impulsive:
             # impacts are there, but no family's lines locate them: the healthy verdict would be
             # wrong about the impacts, and any fault verdict a guess
-            evidence.append(f'impulsive: kurtosis {imp.kurtosis:.1f}, above the {imp.threshold:.2f} that '
-                            'noise without impacts reaches under any sinusoidal modulation: unclear')
+            evidence.append(f'impulsive: kurtosis {imp.kurtosis:.1f}, where noise without impacts reaches '
+                            f'{MODULATED_NOISE_MAX_KURTOSIS:.2f} at most under a sinusoidal modulation '
+                            f'({imp.threshold:.2f} with the estimate\'s spread at pfa): impacts that no '
+                            'family locates, unclear')
             return 'unclear', round(1.0 - conf, 4), lead, own
         return 'healthy', conf, lead, own
     ranked = sorted(significant, key=lambda t: -own[t])
