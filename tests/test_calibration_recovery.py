@@ -44,6 +44,21 @@ def test_path_recovered_from_the_twins_own_output(ring):
     assert fit.residual_db < 1.5
 
 
+def test_a_resonance_sharper_than_the_damping_bound_is_kept_at_the_bound(ring):
+    """A housing mode of 0.4 % damping (below the fit's 1 % bound): the mode is kept, at the bound and
+    within 2 % of its frequency, and reported; dropping it would leave the resonance unfitted."""
+    sharp = PathParams(direct_gain=2.0, modes=(Mode(3400.0, 0.004, 3000.0),))
+    y = synthesize(ring, sharp, TRUE_BG, FS)
+    f, py = F.psd(y, FS, 5.0)
+    _, pa = F.psd(ring['accel_y'], FS, 5.0)
+    fit = fit_path(f, py, pa, background_psd(TRUE_BG, f, FS), FS, min_bin_hz=2 * 107.4)
+    m = min(fit.path.modes, key=lambda m: abs(m.frequency_hz - 3400.0))
+    assert m.frequency_hz == pytest.approx(3400.0, rel=0.02)
+    assert m.damping_ratio == pytest.approx(0.01, rel=1e-3)
+    assert (m.frequency_hz, m.damping_ratio) in fit.damping_at_bound
+    assert fit.residual_db < 3.0
+
+
 def test_background_recovered_from_a_synthetic_healthy_record():
     """Shaft lines within 5 % where they stand 20 dB over the broadband floor, within 50 % where they
     stand less (the 4x line here); absent ones read 0; broadband 1/3-octave levels within 1 dB."""

@@ -36,7 +36,7 @@ from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.io.recordings import load_signal
 from bearing_twin.calibration import features as F
 from bearing_twin.calibration.background import background_psd, fit_background, fit_bands
-from bearing_twin.calibration.path import fit_path
+from bearing_twin.calibration.path import DAMPING_BOUNDS, fit_path
 from bearing_twin.errors import UserError
 from bearing_twin.model.bearing_geometry import bearing_by_designation
 from bearing_twin.model.faults import LOCATIONS
@@ -486,6 +486,11 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
                         'the record does not look like such a spall '
                         'of this bearing')
     (j, pf, fig, y, bg), data, sim = score(shape, slip, length, scatter, target)
+    for f0, zeta in pf.damping_at_bound:
+        sharp = zeta < math.sqrt(DAMPING_BOUNDS[0] * DAMPING_BOUNDS[1])
+        warnings.append(f'path mode at {f0:.0f} Hz held at damping {zeta:.3g}, the '
+                        f'{"lowest" if sharp else "highest"} the fit allows: the record\'s resonance is '
+                        f'{"sharper" if sharp else "broader"}')
     # size uncertainty: the span of evaluated sizes (this shape, slip and scatter) whose search score
     # lies within 1 (one target tolerance) of the best
     sizes = sorted((L, v[0][0]) for (s, sl, L, sc, srch), v in cache.items()

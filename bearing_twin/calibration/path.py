@@ -4,15 +4,14 @@ Model of the recorded PSD: P_rec(f) = |H(f)|^2 P_twin(f) + P_background(f), with
 twin's own ring acceleration at the recording's speed, H the path of model.transmission (a flat part and
 structural modes) evaluated exactly as the twin filters, and P_background the machine's own vibration.
 The residual is the level difference in dB over 1/6-octave bins (at least twice the twin's line spacing
-wide) from 100 Hz to 0.4 fs (power means
-within a bin, so that a narrow resonance counts by its energy). Modes are added one at a time where the
-model falls shortest of the recording, each refit of all parameters is a bounded
-scipy.optimize.least_squares in log10 of each parameter, and a mode is kept only where it lowers the
-residual by MIN_GAIN_DB; at the end all gains are scaled together so that the modelled power over the
-fitted range equals the record's (a fit in dB matches the mean level of a lumpy spectrum, which lies
-below its power, and the RMS is the figure a user checks first). The uncertainty of each parameter is the
-standard error from the Jacobian at
-the solution (s^2 (J^T J)^-1, s^2 the residual variance), as a factor on the parameter.
+wide) from 100 Hz to 0.4 fs (power means within a bin, so that a narrow resonance counts by its energy).
+Modes are added one at a time where the model falls shortest of the recording, each refit of all
+parameters is a bounded scipy.optimize.least_squares in log10 of each parameter, and a mode is kept only
+where it lowers the residual by MIN_GAIN_DB (and its gain and frequency stay off their bounds); at the
+end all gains are scaled together so that the modelled power over the fitted range equals the record's
+(a fit in dB matches the mean level of a lumpy spectrum, which lies below its power, and the RMS is the
+figure a user checks first). The uncertainty of each parameter is the standard error from the Jacobian
+at the solution (s^2 (J^T J)^-1, s^2 the residual variance), as a factor on the parameter.
 
 Where the recorded kurtosis is given, one more residual asks the path output (a 1 s excerpt, with the
 background's variance added as independent Gaussian noise) to have it: the spectrum alone leaves the
@@ -53,6 +52,7 @@ class PathFit:
     bins_hz: np.ndarray = None
     recorded_db: np.ndarray = None
     model_db: np.ndarray = None
+    damping_at_bound: tuple = ()            # (frequency_hz, damping_ratio) of modes held at a bound
 
 
 class _Problem:
@@ -173,7 +173,7 @@ def fit_path(f, p_rec, p_twin, p_bg, fs_hz, max_modes=MAX_MODES, min_bin_hz=0.0,
     return PathFit(path=_sorted(path), residual_db=_rms(best.fun[:prob.nb]),
                    uncertainty=_uncertainty(best, path),
                    n_bins=prob.nb, bins_hz=prob.centres, recorded_db=prob.target,
-                   model_db=prob.model_db(path))
+                   model_db=prob.model_db(path), damping_at_bound=_damping_at_bound(best))
 
 
 def _power_matched(prob, path):
@@ -190,8 +190,20 @@ def _power_matched(prob, path):
 
 
 def _pinned_modes(res):
-    lo_hit = res.active_mask != 0
-    return sorted({(i - 1) // 3 for i in np.flatnonzero(lo_hit) if i > 0})
+    """Modes whose frequency or gain sits at a bound: a gain at its floor is a mode the record does not
+    need, a frequency at the edge of the fitted range fits what lies outside it. A damping at its
+    bound keeps the mode: the record's resonance is as sharp (or as broad) as the path allows, and
+    still a resonance."""
+    hit = np.flatnonzero(res.active_mask != 0)
+    return sorted({(i - 1) // 3 for i in hit if i > 0 and (i - 1) % 3 != 1})
+
+
+def _damping_at_bound(res):
+    """(frequency, damping) of the modes whose damping the fit leaves at a bound (within 0.03 %: the
+    solver stays inside its bounds, and marks a bound active only where the gradient pushes on it)."""
+    lo, hi = math.log10(DAMPING_BOUNDS[0]), math.log10(DAMPING_BOUNDS[1])
+    return tuple((float(10 ** res.x[i - 1]), float(10 ** res.x[i])) for i in range(2, res.x.size, 3)
+                 if min(res.x[i] - lo, hi - res.x[i]) < 1e-4)
 
 
 def _drop_pinned(prob, res):
