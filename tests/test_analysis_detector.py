@@ -119,6 +119,16 @@ def test_too_short_record_is_refused():
         diagnose(s.signal, FS, 25.0, G)
 
 
+def test_a_rate_too_low_for_the_fault_lines_is_refused():
+    """The envelope needs a band that passes n_harmonics of the fastest fault frequency (BPFI or
+    2 x BSF) below the kurtogram's top: at 25 Hz shaft speed the 6205's BPFI is 135 Hz, four
+    harmonics 541 Hz; 1000 Hz sampling leaves 450 Hz, 1500 Hz leaves 675 Hz."""
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match='sampling rate 1000 Hz is too low'):
+        diagnose(rng.standard_normal(20000), 1000.0, 25.0, G)
+    assert diagnose(rng.standard_normal(30000), 1500.0, 25.0, G).verdict == 'healthy'
+
+
 def test_minimum_duration_grows_as_speed_falls():
     assert minimum_duration_s(5.0, G) == pytest.approx(6 * minimum_duration_s(30.0, G))
 

@@ -102,6 +102,7 @@ def test_path_and_background_are_chunking_invariant_and_seeded():
     ('path={modes: [{frequency_hz: 7000, damping_ratio: 0.05, gain: 1}]}', 'below half the sample rate'),
     ('path={modes: [{frequency_hz: 3000, damping_ratio: 2, gain: 1}]}', 'damping_ratio'),
     ('background={band_centres_hz: [100], band_rms_m_s2: []}', 'same length'),
+    ('background={band_centres_hz: [100, 10000], band_rms_m_s2: [0.1, 0.1]}', 'band at 10000 Hz'),
 ])
 def test_bad_path_or_background_sections_are_refused(override, message):
     with pytest.raises(UserError, match=message):

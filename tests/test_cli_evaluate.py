@@ -85,6 +85,12 @@ def test_evaluate_refuses_a_folder_without_catalog_and_an_unknown_label(tmp_path
     assert main(['evaluate', str(d), '--no-timing']) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and 'cracked' in err[0]
+    # a record too short for the analysis' resolution: one line naming it, no traceback
+    (d / 'catalog.csv').write_text(text.replace(',cracked,', ',inner,'))
+    scipy.io.savemat(d / 'rec1.mat', {'X001_FE_time': np.zeros((100, 1)), 'X001RPM': np.array([[1740.0]])})
+    assert main(['evaluate', str(d), '--no-timing']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'rec1.mat' in err[0] and 'shorter than' in err[0]
 
 
 @pytest.mark.slow

@@ -7,7 +7,8 @@ from scipy.integrate import solve_ivp
 
 from bearing_twin.model import kernels as K
 from bearing_twin.model.config import load_config
-from bearing_twin.model.motor import equivalent_circuit, vf_voltage_peak
+from bearing_twin.errors import UserError
+from bearing_twin.model.motor import equivalent_circuit, mechanical_loss_torque, steady_speed, vf_voltage_peak
 from bearing_twin.model.motor_derivation import derive_resistances
 from bearing_twin.model.twin import Twin, parameter_vector
 
@@ -75,6 +76,31 @@ def test_load_increases_slip_as_the_circuit_predicts():
     speeds = [_settle([f'operating.load_torque_n_m={t}'], 0.8)['speed'].mean() / RPM for t in (0.5, 1.5)]
     assert speeds[0] > speeds[1]
     assert 1470 < speeds[0] < 1495 and 1430 < speeds[1] < 1470
+
+
+@pytest.mark.parametrize('load', [-3.0, -1.0, 0.0, 2.5, 5.0, 5.7])
+def test_steady_speed_balances_the_circuit_torque_on_the_stable_side(cfg, load):
+    """Driven (negative load: above synchronous speed), rated, and close to the 5.8 N m breakdown
+    torque: the equivalent circuit's torque at the speed found equals load plus losses, and the slip
+    lies between zero and the breakdown slip (the stable branch)."""
+    motor, f = cfg.motor, cfg.motor.rated_frequency_hz
+    w_sync = 2 * math.pi * f / motor.pole_pairs
+    omega = steady_speed(motor, f, load)
+    slip = 1 - omega / w_sync
+    v = vf_voltage_peak(motor, f) / math.sqrt(2)
+    torque = equivalent_circuit(motor, f, v, slip)['torque']
+    assert torque == pytest.approx(load + mechanical_loss_torque(motor, omega), abs=1e-6)
+    slips = np.linspace(1e-4, 0.6, 6000) * (1 if slip > 0 else -1)
+    t = [abs(equivalent_circuit(motor, f, v, s)['torque']) for s in slips]
+    assert abs(slip) <= abs(slips[int(np.argmax(t))]) + 1e-3
+
+
+@pytest.mark.parametrize('load, kind', [(6.5, 'breakdown'), (-40.0, 'pull-out')])
+def test_a_load_beyond_breakdown_is_refused_with_the_reason(cfg, load, kind):
+    with pytest.raises(UserError, match=f'no steady speed.*{kind}'):
+        steady_speed(cfg.motor, cfg.motor.rated_frequency_hz, load)
+    with pytest.raises(UserError, match='no steady speed'):
+        Twin(load_config('healthy', overrides=[f'operating.load_torque_n_m={load}']))
 
 
 def test_motor_set_is_the_derivation(cfg):

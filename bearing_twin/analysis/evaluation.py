@@ -88,7 +88,10 @@ def evaluate(records, settings=DetectorSettings()):
     ev = Evaluation()
     for name, sig, fs, shaft, geom, label in records:
         t0 = time.perf_counter()
-        d = diagnose(sig, fs, shaft, geom, settings)
+        try:
+            d = diagnose(sig, fs, shaft, geom, settings)
+        except ValueError as exc:
+            raise UserError(f'{name}: {exc}') from None
         ev.results.append(Result(name, label, d.verdict, d.confidence, d.scores, d.band_hz,
                                  time.perf_counter() - t0,
                                  {'confidence_inputs': d.details.get('confidence_inputs')}))

@@ -6,7 +6,9 @@ set initial states and that the tests hold the dq model against.
 import math
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
+
+from bearing_twin.errors import UserError
 
 
 def vf_voltage_peak(motor, f_hz):
@@ -58,7 +60,22 @@ def steady_speed(motor, f_hz, load_torque, extra_friction=0.0):
         return (equivalent_circuit(motor, f_hz, v, slip)['torque'] - load_torque
                 - extra_friction - mechanical_loss_torque(motor, omega))
 
-    slip = brentq(balance, 1e-9, 0.5, xtol=1e-14)
+    if balance(1e-9) * balance(0.5) < 0:
+        slip = brentq(balance, 1e-9, 0.5, xtol=1e-14)
+        return (1 - slip) * w_sync
+    # Beyond the usual bracket: a load that drives the machine (negative slip) or one near breakdown.
+    # The stable point lies between synchronous speed and the breakdown slip on the side the load
+    # pushes, where the torque is largest; a load beyond that torque has no steady state.
+    side = 1.0 if balance(1e-9) < 0 else -1.0
+    peak = minimize_scalar(lambda s: -side * equivalent_circuit(motor, f_hz, v, side * s)['torque'],
+                           bounds=(1e-6, 1.0), method='bounded', options={'xatol': 1e-9})
+    s_peak = side * float(peak.x)
+    if balance(s_peak) * balance(side * 1e-9) > 0:
+        kind = 'breakdown' if side > 0 else 'pull-out (as a generator)'
+        raise UserError(f'load torque {load_torque:g} N m: the motor has no steady speed at '
+                        f'{f_hz:g} Hz (its {kind} torque there is {abs(peak.fun):.3g} N m): give a smaller '
+                        'load, or a start speed to run from (operating.initial_speed_rpm)')
+    slip = brentq(balance, *sorted((side * 1e-9, s_peak)), xtol=1e-14)
     return (1 - slip) * w_sync
 
 

@@ -133,9 +133,13 @@ def path_response(path, freq_hz, fs_hz, z=None):
 
 def band_filter(centre_hz, fs_hz):
     """Second-order sections of the band's Butterworth band-pass (BAND_ORDER x 2 poles) between the
-    1/3-octave edges centre x 10^(+-1/20), the upper edge kept below Nyquist."""
+    1/3-octave edges centre x 10^(+-1/20), the upper edge kept below Nyquist; refuses a band whose
+    lower edge is not below it."""
     lo = centre_hz * 10 ** -0.05
     hi = min(centre_hz * 10 ** 0.05, 0.499 * fs_hz)
+    if not lo < 0.99 * hi:
+        raise UserError(f'background band at {centre_hz:g} Hz: its lower edge ({lo:g} Hz) must lie below '
+                        f'half the sample rate ({0.5 * fs_hz:g} Hz)')
     return butter(BAND_ORDER, [lo, hi], btype='bandpass', fs=fs_hz, output='sos')
 
 
