@@ -74,6 +74,29 @@ def test_wav_needs_rpm_and_reads_its_rate(tmp_path, capsys, outer):
     assert d['verdict'] == 'outer_race' and d['source']['fs_hz'] == FS
 
 
+def test_wav_of_24_bit_and_float_samples(tmp_path, capsys, outer):
+    """A recorder's 24-bit PCM (two channels, the signal on the second) and a 32-bit IEEE-float WAV
+    read at full scale +-1, sample for sample, and give the verdict of the 16-bit file."""
+    from scipy.io import wavfile
+    from bearing_twin.io.recordings import load_signal
+    x = outer.signal / np.abs(outer.signal).max() * 0.9
+    v = np.round(x * 2 ** 23).astype('<i4')
+    frames = np.stack([np.full_like(v, -2 ** 23), v], axis=1).reshape(-1)
+    p24 = tmp_path / 'rec24.wav'
+    with wave.open(str(p24), 'wb') as w:
+        w.setnchannels(2), w.setsampwidth(3), w.setframerate(int(FS))
+        w.writeframes(b''.join(int(s).to_bytes(4, 'little', signed=True)[:3] for s in frames))
+    rec = load_signal(p24, channel='1', rpm=SHAFT * 60)
+    assert np.array_equal(rec.signal, v / 2 ** 23)
+    assert np.all(load_signal(p24, channel='0', rpm=SHAFT * 60).signal == -1.0)
+    pf = tmp_path / 'recf.wav'
+    wavfile.write(pf, int(FS), x.astype(np.float32))
+    rec = load_signal(pf, rpm=SHAFT * 60)
+    assert rec.fs_hz == FS and np.array_equal(rec.signal, x.astype(np.float32).astype(float))
+    for p, extra in ((p24, ['--channel', '1']), (pf, [])):
+        assert _json(capsys, p, '--rpm', SHAFT * 60, *extra)['verdict'] == 'outer_race'
+
+
 def test_mat_in_cwru_layout(tmp_path, capsys, outer):
     p = tmp_path / 'X999.mat'
     scipy.io.savemat(p, {'X999_DE_time': (outer.signal / 9.80665)[:, None],

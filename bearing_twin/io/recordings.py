@@ -188,18 +188,17 @@ def _read_wav(path, channel, fs, shaft_hz):
         with wave.open(str(path), 'rb') as w:
             nch, width, rate, nframes = w.getnchannels(), w.getsampwidth(), w.getframerate(), w.getnframes()
             raw = w.readframes(nframes)
-    except (wave.Error, EOFError, RuntimeError, ValueError, OverflowError) as exc:
+    except wave.Error as exc:
+        if not str(exc).startswith('unknown format'):
+            raise UserError(f'{path}: not a readable WAV file (Error: {exc})') from None
+        # IEEE float or WAVE_FORMAT_EXTENSIBLE, which this Python's wave module does not read
+        rate, a = _read_wav_scipy(path)
+    except (EOFError, RuntimeError, ValueError, OverflowError) as exc:
         # the wave module raises a bare RuntimeError for a chunk size beyond the file
         raise UserError(f'{path}: not a readable WAV file ({type(exc).__name__}: {exc})') from None
-    if width not in (1, 2, 4) or len(raw) < nch * width:
-        raise UserError(f'{path}: unsupported WAV sample width {width} bytes or no data')
-    usable = len(raw) // (nch * width) * nch * width
-    dtype = {1: np.uint8, 2: '<i2', 4: '<i4'}[width]
-    a = np.frombuffer(raw[:usable], dtype=dtype).astype(float).reshape(-1, nch)
-    if width == 1:
-        a -= 128.0
-    # WAV is unitless: full scale maps to +-1; the verdict does not depend on scale, velocity does.
-    a /= float(2 ** (8 * width - 1))
+    else:
+        a = _pcm_full_scale(raw, nch, width, path)
+    nch = a.shape[1]
     ch = 0
     if channel is not None:
         try:
@@ -209,6 +208,47 @@ def _read_wav(path, channel, fs, shaft_hz):
         if not 0 <= ch < nch:
             raise UserError(f'{path}: no WAV channel {ch} (file has {nch})')
     return Recording(a[:, ch], float(fs or rate), shaft_hz, {'channel': str(ch), 'units': 'full scale'})
+
+
+def _pcm_full_scale(raw, nch, width, path):
+    """Integer PCM frames as floats, full scale +-1 (WAV is unitless; the verdict does not depend on the
+    scale, velocity does). 8-bit WAV is unsigned, 16, 24 and 32-bit are signed little-endian."""
+    if width not in (1, 2, 3, 4) or len(raw) < nch * width:
+        raise UserError(f'{path}: unsupported WAV sample width {width} bytes or no data')
+    usable = len(raw) // (nch * width) * nch * width
+    if width == 3:
+        b = np.frombuffer(raw[:usable], dtype=np.uint8).reshape(-1, 3).astype(np.int32)
+        v = b[:, 0] | (b[:, 1] << 8) | (b[:, 2] << 16)
+        a = (v - ((v & 0x800000) << 1)).astype(float)
+    else:
+        a = np.frombuffer(raw[:usable], dtype={1: np.uint8, 2: '<i2', 4: '<i4'}[width]).astype(float)
+    a = a.reshape(-1, nch)
+    if width == 1:
+        a -= 128.0
+    a /= float(2 ** (8 * width - 1))
+    return a
+
+
+def _read_wav_scipy(path):
+    """(rate, frames x channels at full scale +-1) of a WAV file the wave module cannot read."""
+    import warnings
+    from scipy.io import wavfile
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', wavfile.WavFileWarning)
+            rate, data = wavfile.read(str(path))
+    except Exception as exc:   # scipy's reader fails on damaged files in ways it does not document
+        raise UserError(f'{path}: not a readable WAV file ({type(exc).__name__}: {exc})') from None
+    if data.size == 0:
+        raise UserError(f'{path}: WAV file holds no samples')
+    data = data.reshape(data.shape[0], -1)
+    if data.dtype.kind == 'f':
+        with np.errstate(invalid='ignore', over='ignore'):
+            return rate, data.astype(float)
+    if data.dtype == np.uint8:
+        return rate, (data.astype(float) - 128.0) / 128.0
+    # scipy returns 24-bit samples in the top bytes of int32: full scale is that of the container
+    return rate, data.astype(float) / float(2 ** (8 * data.dtype.itemsize - 1))
 
 
 def _read_npz(path, channel, fs, shaft_hz):
