@@ -99,6 +99,13 @@ def wav_bytes(x) -> bytes:
     return f.getvalue()
 
 
+def wav_float_bytes(x) -> bytes:
+    from scipy.io import wavfile
+    f = io.BytesIO()
+    wavfile.write(f, int(FS), (x / 4).astype('<f4'))
+    return f.getvalue()
+
+
 def npz_bytes(x) -> bytes:
     f = io.BytesIO()
     np.savez(f, accel_y=x * 9.80665, sample_rate_hz=np.array(FS),

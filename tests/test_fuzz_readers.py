@@ -146,6 +146,7 @@ def _format_cases(ext, make, extra, checked, tmp_path):
     ('.mat', C.mat_bytes, {'fs': C.FS}, False),
     ('.csv', C.csv_bytes, {'rpm': C.RPM}, False),
     ('.wav', C.wav_bytes, {'rpm': C.RPM}, False),
+    ('.wav', C.wav_float_bytes, {'rpm': C.RPM}, False),
     ('.npz', C.npz_bytes, {}, True),
 ])
 def test_recording_readers(ext, make, extra, checked, tmp_path):
