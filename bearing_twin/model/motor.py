@@ -51,7 +51,9 @@ def mechanical_loss_torque(motor, omega):
 
 
 def steady_speed(motor, f_hz, load_torque, extra_friction=0.0):
-    """Mechanical speed (rad/s) at which the equivalent-circuit torque balances load and losses."""
+    """Mechanical speed (rad/s) at which the equivalent-circuit torque balances load and losses, on
+    the stable side of breakdown; UserError where the load exceeds the breakdown (or, driving the
+    machine, the pull-out) torque."""
     v = vf_voltage_peak(motor, f_hz) / math.sqrt(2.0)
     w_sync = 2 * math.pi * f_hz / motor.pole_pairs
 
