@@ -59,7 +59,11 @@ def test_bridge_keeps_up_with_the_real_time_twin_for_30_s(tmp_path, monkeypatch)
         assert abs(skew_s) < 1.0, (edge, skew_s)
     assert int(done['signals_messages']) >= n - CHUNKS_PER_S
     assert rrd[E.SPECTRUM].rows == int(done['spectra']) >= 0.8 * FOLLOW_S / 0.5
-    assert rrd[E.VERDICTS].rows >= rrd[E.SPECTRUM].rows
+    # each spectrum's verdict is logged at its stamp; the two topics are matched by discovery and
+    # taken at Ctrl-C independently, so one window at either end may have only one of them
+    spectra, verdicts = set(rrd[E.SPECTRUM].time_ns().tolist()), set(rrd[E.VERDICTS].time_ns().tolist())
+    inside = {t for t in spectra if min(verdicts) <= t <= max(verdicts)}
+    assert inside <= verdicts and len(spectra - inside) <= 2
     assert set(E.MARKER_PATHS) <= set(rrd)
     assert float(last['cpu_percent_recent']) < 60      # the benchmark figure is in docs/rerun.md
 
