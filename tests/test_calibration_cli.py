@@ -60,6 +60,24 @@ def test_calibration_is_deterministic(calibrated, healthy_record, tmp_path):
     assert (tmp_path / 'again.yaml').read_bytes() == path.read_bytes()
 
 
+def test_another_bearing_given_by_its_geometry(healthy_record, tmp_path):
+    """--geometry for a bearing not in the table (the MFPT set's: 8 x 5.969 mm on 31.623 mm): the
+    written configuration carries that geometry, with the 6205's contact stiffness and clearance, and
+    runs in simulate."""
+    out = tmp_path / 'other.yaml'
+    code, _, err = cli('calibrate', healthy_record, '--geometry', '8,5.969,31.623,0', '--out', out,
+                       timeout=600)
+    assert code == 0, err
+    b = yaml.safe_load(out.read_text())['bearing']
+    assert b['set'] == '6205' and b['n_elements'] == 8
+    assert b['element_diameter_m'] == pytest.approx(5.969e-3)
+    assert b['pitch_diameter_m'] == pytest.approx(31.623e-3)
+    code, _, err = cli('simulate', '--config', out, '--duration', '0.2', '--out', tmp_path / 's.npz')
+    assert code == 0, err
+    with np.load(tmp_path / 's.npz', allow_pickle=False) as z:
+        assert np.all(np.isfinite(z['accel_y'])) and z['accel_y'].size == 2400
+
+
 def test_written_configuration_runs_in_simulate_and_compare(calibrated, tmp_path):
     path, _ = calibrated
     code, out, err = cli('simulate', '--config', path, '--duration', '2', '--out', tmp_path / 'run.mcap')
@@ -124,6 +142,7 @@ def test_twin_node_runs_the_written_configuration(calibrated, tmp_path):
     (['{short}'], 'too short'),
     (['{rec}', '{rec}'], 'more than one healthy record'),
     (['{rec}', '--jobs', '0'], 'must be at least 1'),
+    (['{rec}', '--geometry', '9,50,39,0'], 'must be smaller than pitch_diameter_m'),
 ])
 def test_bad_input_gives_one_line_and_exit_2(args, message, healthy_record, tmp_path):
     short = tmp_path / 'short.npz'
@@ -132,6 +151,8 @@ def test_bad_input_gives_one_line_and_exit_2(args, message, healthy_record, tmp_
     args = [a.format(rec=healthy_record, short=short) for a in args]
     if '--out' not in args:
         args += ['--out', str(tmp_path / 'c.yaml')]
-    code, out, err = cli('calibrate', *args, '--bearing', '6205', timeout=300)
+    if '--geometry' not in args:
+        args += ['--bearing', '6205']
+    code, out, err = cli('calibrate', *args, timeout=300)
     assert code == 2, (out, err)
     assert message in err and len(err.strip().splitlines()) == 1, err

@@ -38,7 +38,7 @@ from bearing_twin.calibration import features as F
 from bearing_twin.calibration.background import background_psd, fit_background, fit_bands
 from bearing_twin.calibration.path import DAMPING_BOUNDS, fit_path
 from bearing_twin.errors import UserError
-from bearing_twin.model.bearing_geometry import bearing_by_designation
+from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_geometry
 from bearing_twin.model.faults import LOCATIONS
 from bearing_twin.model.transmission import BackgroundParams, PathParams, SensorPath
 
@@ -159,13 +159,42 @@ def _resampled(x, fs_from, fs_to):
     return resample_poly(x, r.numerator, r.denominator)
 
 
+GEOMETRY_BASE_SET = '6205'   # contact stiffness and clearance of a bearing given by its geometry only
+
+
+def bearing_spec(text):
+    """(configuration entry, BearingGeometry) of --bearing: a designation of
+    msg_config/params/bearings.yaml, or 'n,d_mm,D_mm,alpha_deg' for another bearing, which takes the
+    contact stiffness and clearance of GEOMETRY_BASE_SET (no published value for an arbitrary bearing;
+    the fitted path's gains carry the level)."""
+    text = str(text)
+    if ',' not in text:
+        return text, bearing_by_designation(text)
+    g = parse_geometry(text)
+    entry = {'set': GEOMETRY_BASE_SET, 'n_elements': g.n_elements,
+             'element_diameter_m': g.element_diameter_m, 'pitch_diameter_m': g.pitch_diameter_m,
+             'contact_angle_rad': g.contact_angle_rad,
+             'description': f'geometry {text} (n, d mm, D mm, contact angle deg), contact stiffness and '
+                            f'clearance of the {GEOMETRY_BASE_SET} set'}
+    from bearing_twin.model.config import load_config
+    load_config(data={'bearing': entry, 'faults': []})     # refused here, with the reason, if invalid
+    return entry, g
+
+
 def twin_data(bearing, shaft_hz, fs_hz, fault=None, contact_angle_rad=None, slip_rad=None):
     """The twin at the recording's shaft speed (the set-point raised by the motor's slip) and rate, the
-    sensor reduced to its anti-alias filter (noise and lines come from the fitted background)."""
+    sensor reduced to its anti-alias filter (noise and lines come from the fitted background); bearing:
+    a designation or a configuration entry (bearing_spec)."""
+    if isinstance(bearing, dict):
+        entry = dict(bearing)
+        if contact_angle_rad is not None:
+            entry['contact_angle_rad'] = float(contact_angle_rad)
+    else:
+        entry = str(bearing) if contact_angle_rad is None else \
+            {'set': str(bearing), 'contact_angle_rad': float(contact_angle_rad)}
     data = {
         'description': '',
-        'bearing': str(bearing) if contact_angle_rad is None else
-        {'set': str(bearing), 'contact_angle_rad': float(contact_angle_rad)},
+        'bearing': entry,
         'sensor': {'set': 'industrial_iepe', 'noise_density_m_s2_per_sqrt_hz': 0.0, 'unbalance_m_s2': 0.0,
                    'electrical_m_s2': 0.0},
         'operating': {'speed_setpoint_rpm': round(shaft_hz * 60.0, 3), 'load_torque_n_m': 0.0},
@@ -289,7 +318,7 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
     result does not depend on it."""
     t0 = time.perf_counter()
     tick = progress or (lambda n=1, what='': None)
-    geometry = bearing_by_designation(bearing)
+    entry, geometry = bearing_spec(bearing)
     fault_spec = parse_fault(fault)
     records = load_records(paths, geometry, channel, fs, rpm, fault_spec, settings)
     tick(1, 'records read')
@@ -311,11 +340,11 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
     tick(1, 'background')
     params, unc = {}, {}
     if faulty is None:
-        data, path, figs, resid, spectra = _healthy_only(healthy, h_sig, bg, bearing, geometry, settings,
+        data, path, figs, resid, spectra = _healthy_only(healthy, h_sig, bg, entry, geometry, settings,
                                                          tick)
     else:
         data, path, bg, figs, resid, spectra, fparams, funcs = _fit_fault(
-            faulty, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings,
+            faulty, healthy, h_sig, bg, entry, geometry, fault_spec, settings, tick, warnings,
             default_jobs() if jobs is None else jobs)
         params.update(fparams)
         unc.update(funcs)

@@ -1,4 +1,5 @@
-"""`bearing-twin calibrate RECORDING [RECORDING ...] --bearing NAME --out CONFIG.yaml`."""
+"""`bearing-twin calibrate RECORDING [RECORDING ...] --bearing NAME | --geometry n,d,D,alpha --out FILE.yaml`.
+"""
 import sys
 
 HELP = 'fit the twin to recordings of a machine (path, background, fault size) and write its configuration'
@@ -7,7 +8,11 @@ HELP = 'fit the twin to recordings of a machine (path, background, fault size) a
 def add_arguments(p):
     p.add_argument('recordings', nargs='+', metavar='RECORDING',
                    help='one healthy and/or one faulty record of the machine (.mat, .csv, .wav, .npz, .mcap)')
-    p.add_argument('--bearing', required=True, help='bearing designation (msg_config/params/bearings.yaml)')
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument('--bearing', help='bearing designation (msg_config/params/bearings.yaml)')
+    which.add_argument('--geometry', metavar='n,d,D,alpha',
+                       help='another bearing: elements, element and pitch diameter (mm), contact angle '
+                            '(deg); its contact stiffness and clearance are the 6205\'s')
     p.add_argument('--channel', default=None, help='channel, as for analyze')
     p.add_argument('--rpm', type=float, default=None, help='shaft speed (rpm) where the files have none')
     p.add_argument('--fs', type=float, default=None, help='sampling rate (Hz) where the files have none')
@@ -39,8 +44,8 @@ def run(args) -> int:
         bar.set_postfix_str(what, refresh=False)
 
     try:
-        cal = calibrate(args.recordings, args.bearing, channel=args.channel, fs=args.fs, rpm=args.rpm,
-                        fault=args.fault, progress=tick, jobs=args.jobs)
+        cal = calibrate(args.recordings, args.bearing or args.geometry, channel=args.channel, fs=args.fs,
+                        rpm=args.rpm, fault=args.fault, progress=tick, jobs=args.jobs)
     finally:
         bar.close()
     out = write_config(cal, args.out)
