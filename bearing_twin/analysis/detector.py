@@ -165,11 +165,11 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
     if x.size / fs_an < need:
         raise ValueError(f'record of {x.size / fs_an:.3f} s is shorter than the {need:.3f} s needed '
                          f'to resolve the sidebands at {shaft_hz * 60:.0f} rpm')
-    ff = fault_frequencies(geometry, shaft_hz)
     top = settings.kurtogram_top_fraction * fs_an / 2
-    if top < _min_band_hz(ff, settings):
+    band = _min_band_hz(fault_frequencies(geometry, shaft_hz), settings)
+    if top < band:
         raise ValueError(f'sampling rate {fs_an:g} Hz is too low for {shaft_hz * 60:.0f} rpm: the envelope '
-                         f'needs a band {_min_band_hz(ff, settings):.0f} Hz wide ({settings.n_harmonics} '
+                         f'needs a band {band:.0f} Hz wide ({settings.n_harmonics} '
                          f'harmonics of the fastest fault frequency) below {top:.0f} Hz')
     y = cepstrum_prewhiten(x, fs_an)
     if not details['order_tracked']:

@@ -211,22 +211,30 @@ def _read_wav(path, channel, fs, shaft_hz):
 
 
 def _pcm_full_scale(raw, nch, width, path):
-    """Integer PCM frames as floats, full scale +-1 (WAV is unitless; the verdict does not depend on the
-    scale, velocity does). 8-bit WAV is unsigned, 16, 24 and 32-bit are signed little-endian."""
+    """Integer PCM frames as floats at full scale +-1; 8-bit WAV is unsigned, 16, 24 and 32-bit are
+    signed little-endian (24-bit placed in the top bytes of an int32, as scipy returns it)."""
     if width not in (1, 2, 3, 4) or len(raw) < nch * width:
         raise UserError(f'{path}: unsupported WAV sample width {width} bytes or no data')
     usable = len(raw) // (nch * width) * nch * width
     if width == 3:
         b = np.frombuffer(raw[:usable], dtype=np.uint8).reshape(-1, 3).astype(np.int32)
-        v = b[:, 0] | (b[:, 1] << 8) | (b[:, 2] << 16)
-        a = (v - ((v & 0x800000) << 1)).astype(float)
+        a = (b[:, 0] << 8) | (b[:, 1] << 16) | (b[:, 2] << 24)
     else:
-        a = np.frombuffer(raw[:usable], dtype={1: np.uint8, 2: '<i2', 4: '<i4'}[width]).astype(float)
-    a = a.reshape(-1, nch)
-    if width == 1:
-        a -= 128.0
-    a /= float(2 ** (8 * width - 1))
-    return a
+        a = np.frombuffer(raw[:usable], dtype={1: np.uint8, 2: '<i2', 4: '<i4'}[width])
+    return _full_scale(a.reshape(-1, nch))
+
+
+def _full_scale(a):
+    """Samples as floats, full scale +-1: WAV is unitless (the verdict does not depend on the scale,
+    velocity does); integers by their container's range, floats as they are."""
+    if a.dtype.kind == 'f':
+        with np.errstate(invalid='ignore', over='ignore'):
+            return a.astype(float)
+    x = a.astype(float)
+    if a.dtype == np.uint8:
+        x -= 128.0
+    x /= float(2 ** (8 * a.dtype.itemsize - 1))
+    return x
 
 
 def _read_wav_scipy(path):
@@ -241,14 +249,7 @@ def _read_wav_scipy(path):
         raise UserError(f'{path}: not a readable WAV file ({type(exc).__name__}: {exc})') from None
     if data.size == 0:
         raise UserError(f'{path}: WAV file holds no samples')
-    data = data.reshape(data.shape[0], -1)
-    if data.dtype.kind == 'f':
-        with np.errstate(invalid='ignore', over='ignore'):
-            return rate, data.astype(float)
-    if data.dtype == np.uint8:
-        return rate, (data.astype(float) - 128.0) / 128.0
-    # scipy returns 24-bit samples in the top bytes of int32: full scale is that of the container
-    return rate, data.astype(float) / float(2 ** (8 * data.dtype.itemsize - 1))
+    return rate, _full_scale(data.reshape(data.shape[0], -1))
 
 
 def _read_npz(path, channel, fs, shaft_hz):

@@ -62,13 +62,14 @@ def steady_speed(motor, f_hz, load_torque, extra_friction=0.0):
         return (equivalent_circuit(motor, f_hz, v, slip)['torque'] - load_torque
                 - extra_friction - mechanical_loss_torque(motor, omega))
 
-    if balance(1e-9) * balance(0.5) < 0:
+    at_sync = balance(1e-9)
+    if at_sync * balance(0.5) < 0:
         slip = brentq(balance, 1e-9, 0.5, xtol=1e-14)
         return (1 - slip) * w_sync
     # Beyond the usual bracket: a load that drives the machine (negative slip) or one near breakdown.
     # The stable point lies between synchronous speed and the breakdown slip on the side the load
     # pushes, where the torque is largest; a load beyond that torque has no steady state.
-    side = 1.0 if balance(1e-9) < 0 else -1.0
+    side = 1.0 if at_sync < 0 else -1.0
     peak = minimize_scalar(lambda s: -side * equivalent_circuit(motor, f_hz, v, side * s)['torque'],
                            bounds=(1e-6, 1.0), method='bounded', options={'xatol': 1e-9})
     s_peak = side * float(peak.x)
