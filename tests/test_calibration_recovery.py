@@ -8,11 +8,12 @@ import pytest
 
 from bearing_twin.calibration import features as F
 from bearing_twin.calibration.background import background_psd, fit_background
+from bearing_twin.calibration.equalizer import fit_equalizer
 from bearing_twin.calibration.fit import simulate, synthesize, twin_data, _fault_entry
 from bearing_twin.calibration.path import fit_path
 from bearing_twin.errors import UserError
 from bearing_twin.model.config import load_config
-from bearing_twin.model.transmission import BackgroundParams, Mode, PathParams
+from bearing_twin.model.transmission import BackgroundParams, Mode, PathParams, path_response
 from bearing_twin.model.twin import Twin
 
 FS = 12000.0
@@ -59,6 +60,38 @@ def test_a_resonance_sharper_than_the_damping_bound_is_kept_at_the_bound(ring):
     assert fit.residual_db < 3.0
 
 
+def test_equalizer_band_has_its_gain_at_its_centre_and_none_far_away():
+    for gain in (-15.0, 6.0):
+        eq = PathParams(equalizer_centres_hz=(1000.0,), equalizer_gains_db=(gain,))
+        h = 20 * np.log10(np.abs(path_response(eq, np.array([1000.0, 1000 * 2 ** (1 / 6), 100.0, 5000.0]),
+                                               FS)))
+        assert h[0] == pytest.approx(gain, abs=1e-9)
+        assert h[1] == pytest.approx(gain / 2, abs=0.1 * abs(gain))    # half the gain at the band edge
+        assert np.all(np.abs(h[2:]) < 0.05 * abs(gain))
+
+
+def test_equalizer_restores_band_levels_the_modes_cannot_reach(ring):
+    """A path whose response is also shaped at 1/3-octave resolution (12 dB down from 100 to 316 Hz,
+    6 dB up at 630-800 Hz, as a frame's response between its modes can be): the modes alone leave bands
+    more than 3 dB off; with the fitted equaliser every band lies within 1 dB of the record's."""
+    centres = tuple(10 ** (n / 10) for n in range(20, 37))
+    gains = tuple(-12.0 if c < 350 else 6.0 if 600 < c < 850 else 0.0 for c in centres)
+    shaped = PathParams(direct_gain=2.0, modes=TRUE_PATH.modes, equalizer_centres_hz=centres,
+                        equalizer_gains_db=gains)
+    y = synthesize(ring, shaped, TRUE_BG, FS)
+    f, py = F.psd(y, FS, 5.0)
+    _, pa = F.psd(ring['accel_y'], FS, 5.0)
+    p_bg = background_psd(TRUE_BG, f, FS)
+    modes_only = fit_path(f, py, pa, p_bg, FS, min_bin_hz=2 * 107.4).path
+    with_eq = fit_equalizer(f, py, pa, modes_only, p_bg, FS)
+    _, rec = F.third_octave_levels(y, FS)
+    _, l0 = F.third_octave_levels(synthesize(ring, modes_only, TRUE_BG, FS), FS)
+    _, l1 = F.third_octave_levels(synthesize(ring, with_eq, TRUE_BG, FS), FS)
+    assert np.max(np.abs(l0 - rec)) > 3.0
+    assert np.max(np.abs(l1 - rec)) < 1.0
+    assert with_eq.modes == modes_only.modes
+
+
 def test_background_recovered_from_a_synthetic_healthy_record():
     """Shaft lines within 5 % where they stand 20 dB over the broadband floor, within 50 % where they
     stand less (the 4x line here); absent ones read 0; broadband 1/3-octave levels within 1 dB."""
@@ -81,7 +114,8 @@ def test_background_recovered_from_a_synthetic_healthy_record():
 def _cfg():
     return load_config(scenario='cwru_6205', overrides=[
         'simulation.sample_rate_hz=12000', 'simulation.bearing_substeps=16',
-        'path={direct_gain: 0.5, modes: [{frequency_hz: 3000, damping_ratio: 0.05, gain: 100}]}',
+        'path={direct_gain: 0.5, modes: [{frequency_hz: 3000, damping_ratio: 0.05, gain: 100}], '
+        'equalizer: {band_centres_hz: [200, 1000], gains_db: [-10, 4]}}',
         'background={shaft_lines_m_s2: [0.1], band_centres_hz: [1000], band_rms_m_s2: [0.2]}'])
 
 
@@ -102,6 +136,9 @@ def test_path_and_background_are_chunking_invariant_and_seeded():
     ('path={modes: [{frequency_hz: 7000, damping_ratio: 0.05, gain: 1}]}', 'below half the sample rate'),
     ('path={modes: [{frequency_hz: 3000, damping_ratio: 2, gain: 1}]}', 'damping_ratio'),
     ('background={band_centres_hz: [100], band_rms_m_s2: []}', 'same length'),
+    ('path={equalizer: {band_centres_hz: [100, 8000], gains_db: [1, 2]}}', 'band at 8000 Hz'),
+    ('path={equalizer: {band_centres_hz: [100], gains_db: [60]}}', 'gains_db'),
+    ('path={equalizer: {band_centres_hz: [100], gains_db: [1, 2]}}', 'same length'),
     ('background={band_centres_hz: [100, 10000], band_rms_m_s2: [0.1, 0.1]}', 'band at 10000 Hz'),
 ])
 def test_bad_path_or_background_sections_are_refused(override, message):

@@ -27,7 +27,8 @@ def header(cal) -> str:
     for r in cal.records:
         lines.append(f'  {r["file"]}: {r["role"]} (analysis: {r["verdict"]}), {r["fs_hz"]:g} Hz, '
                      f'{r["shaft_rpm"]:.1f} rpm' + (f', fault {r["fault"]}' if r['fault'] else ''))
-    lines.append(f'Spectral residual: {cal.residual_db:.2f} dB RMS over the fitted bins.')
+    modes = '' if cal.modes_residual_db is None else f' (the modes alone: {cal.modes_residual_db:.2f} dB)'
+    lines.append(f'Spectral residual: {cal.residual_db:.2f} dB RMS over the fitted bins{modes}.')
     lines.append('Fitted parameters (+- factor, 1 sigma, from the Jacobian; fault size from the score):')
     for k, v in cal.parameters.items():
         u = cal.uncertainty.get(k)
@@ -67,7 +68,8 @@ def write_report(cal, out_dir) -> list:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = {'records': cal.records, 'parameters': cal.parameters, 'uncertainty': cal.uncertainty,
-               'residual_db': cal.residual_db, 'warnings': cal.warnings, 'seconds': cal.seconds,
+               'residual_db': cal.residual_db, 'modes_residual_db': cal.modes_residual_db,
+               'warnings': cal.warnings, 'seconds': cal.seconds,
                'figures': {k: v for k, v in cal.figures.items() if k != 'bands'},
                'bands': cal.figures.get('bands')}
     (out / 'calibration.json').write_text(json.dumps(_plain(summary), indent=2), encoding='utf-8')

@@ -9,8 +9,10 @@ filtering that response, not by re-simulating:
    faulty, of the type given (``--fault``) or of the analysis' verdict;
 2. background (background.py) from the healthy record: shaft and supply lines, broadband bands;
 3. for a faulty record, over a grid of fault shapes and sizes: simulate the twin's ring acceleration,
-   fit the path (path.py) to the record's PSD, add the background, and score how the result looks
-   like the record (kurtosis, crest factor, fault-line height, envelope-spectrum similarity, residual);
+   fit the path's modes (path.py) to the record's PSD, add the background, and score how the result
+   looks like the record (kurtosis, crest factor, fault-line height, envelope-spectrum similarity,
+   residual); the chosen candidate's path then gets its equaliser, fitted to the record's
+   1/3-octave band levels (equalizer.py);
    the depth scatters are also scored on the whole record (rare strong impacts), and the best
    candidates' sizes are refined by a bounded scalar minimisation (scipy.optimize.minimize_scalar);
    the candidates of a grid are independent and run side by side in forked worker processes;
@@ -20,7 +22,7 @@ filtering that response, not by re-simulating:
 Everything is seeded (the twin's seed 0), so the same records give the same configuration.
 """
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from functools import partial
 import math
@@ -35,8 +37,10 @@ from scipy.signal import resample_poly
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.io.recordings import load_signal
 from bearing_twin.calibration import features as F
+from bearing_twin.calibration.equalizer import FIT_LIMIT_DB as EQ_LIMIT_DB
+from bearing_twin.calibration.equalizer import equalizer_at_limit, fit_equalizer
 from bearing_twin.calibration.background import background_psd, fit_background, fit_bands
-from bearing_twin.calibration.path import DAMPING_BOUNDS, fit_path
+from bearing_twin.calibration.path import DAMPING_BOUNDS, fit_path, with_path
 from bearing_twin.errors import UserError
 from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_geometry
 from bearing_twin.model.faults import LOCATIONS
@@ -82,11 +86,12 @@ class Calibration:
     records: list
     parameters: dict                # name -> value
     uncertainty: dict               # name -> +- factor (1 sigma)
-    residual_db: float
+    residual_db: float              # of the fitted path (modes and equaliser)
     figures: dict                   # the calibrated twin against the faulty (else healthy) record
     warnings: list = field(default_factory=list)
     seconds: float = 0.0
     spectra: dict = field(default_factory=dict)
+    modes_residual_db: float = None  # of the modes alone, before the equaliser
 
 
 def parse_fault(text):
@@ -260,7 +265,9 @@ class _Target:
     def bg_psd(self, shaft_hz, supply_hz):
         return background_psd(self.bg, self.f, self.fs) + _line_psd(self.bg, self.f, shaft_hz, supply_hz)
 
-    def evaluate(self, sim, background=None):
+    def evaluate(self, sim, background=None, equalize=False):
+        """(score, path fit, figures, twin signal, background); equalize: the path's equaliser fitted
+        after its modes (for the chosen candidate: the candidates are scored with the modes alone)."""
         bg = self.bg if background is None else background
         f, pa = F.psd(sim['accel_y'], self.fs, resolution_hz=PATH_RESOLUTION_HZ)
         shaft, supply = float(np.mean(sim['speed'])) / (2 * math.pi), float(np.mean(sim['supply_hz']))
@@ -269,6 +276,11 @@ class _Target:
         pf = fit_path(f, self.p, pa, p_bg, self.fs, min_bin_hz=2 * self.line_spacing,
                       kurtosis=(sim['accel_y'], self.kurtosis, bg_var))
         bg = _fill_background(f, self.p, pa, pf.path, bg, self.fs)
+        modes_residual = pf.residual_db
+        if equalize:
+            p_bg = background_psd(bg, f, self.fs) + _line_psd(bg, f, shaft, supply)
+            eq = fit_equalizer(f, self.p, pa, pf.path, p_bg, self.fs)
+            pf = with_path(pf, eq, f, self.p, pa, p_bg, self.fs, min_bin_hz=2 * self.line_spacing)
         y = synthesize(sim, pf.path, bg, self.fs)
         fig = figures(self.x, self.fs, self.diagnosis, y, self.fs, shaft, self.geometry, self.settings)
         fam = self.rec.fault_type
@@ -277,7 +289,7 @@ class _Target:
                  math.log(fig['crest_factor_twin'] / fig['crest_factor_recorded']) / math.log(1 + CREST_TOL),
                  (line / LINE_TOL_DB) if math.isfinite(line) else 3.0,
                  (1 - fig['envelope_spectrum_similarity']) / SIMILARITY_TOL,
-                 pf.residual_db / RESIDUAL_TOL_DB]
+                 modes_residual / RESIDUAL_TOL_DB]
         return float(sum(t * t for t in terms)), pf, fig, y, bg
 
 
@@ -357,6 +369,15 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
     for m in pp.modes:
         for k in ('frequency_hz', 'damping_ratio', 'gain'):
             params[f'path.mode@{m.frequency_hz:.0f}Hz.{k}'] = getattr(m, k)
+    if pp.equalizer_centres_hz:
+        lo, hi = pp.equalizer_centres_hz[0], pp.equalizer_centres_hz[-1]
+        params[f'path.equalizer.gains_db ({lo:.0f}-{hi:.0f} Hz)'] = [round(g, 1)
+                                                               for g in pp.equalizer_gains_db]
+    pinned = equalizer_at_limit(pp)
+    if pinned:
+        bands = ', '.join(f'{c:.0f}' for c in pinned)
+        warnings.append(f'path equalizer held at +-{EQ_LIMIT_DB:g} dB in the bands at {bands} Hz: the modes '
+                        'and the background leave more than that to it there')
     params['background.rms_m_s2'] = float(math.sqrt(sum(r * r for r in bg.band_rms_m_s2)
                                                     + sum(a * a / 2 for a in
                                                           bg.shaft_lines_m_s2 + bg.supply_lines_m_s2)))
@@ -367,6 +388,7 @@ def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progr
                                             'fault': r.fault_type, 'fs_hz': r.fs_hz,
                                             'shaft_rpm': r.shaft_hz * 60} for r in records],
                        parameters=params, uncertainty=unc, residual_db=resid,
+                       modes_residual_db=getattr(path, 'modes_residual_db', None),
                        figures={k: v for k, v in figs.items() if k not in ('diagnosis_twin',)},
                        warnings=warnings, seconds=time.perf_counter() - t0, spectra=spectra)
 
@@ -448,7 +470,6 @@ def effective_contact_angle(geometry, fault_type, expected_hz, found_hz):
 
 
 def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings, tick, warnings, jobs=1):
-    from dataclasses import replace
     loc = rec.fault_type
     angle = fault_spec[1] if fault_spec else clock_to_angle_deg(LOAD_ZONE_CLOCK)
     ev = rec.diagnosis.indicators[loc]
@@ -514,7 +535,8 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
                         f'allowed {lo * 1e3:g}-{hi * 1e3:.3g} mm): '
                         'the record does not look like such a spall '
                         'of this bearing')
-    (j, pf, fig, y, bg), data, sim = score(shape, slip, length, scatter, target)
+    (j, _, _, _, _), data, sim = score(shape, slip, length, scatter, target)
+    _, pf, fig, y, bg = target.evaluate(sim, equalize=True)
     for f0, zeta in pf.damping_at_bound:
         sharp = zeta < math.sqrt(DAMPING_BOUNDS[0] * DAMPING_BOUNDS[1])
         warnings.append(f'path mode at {f0:.0f} Hz held at damping {zeta:.3g}, the '

@@ -18,7 +18,7 @@ background's variance added as independent Gaussian noise) to have it: the spect
 modes' damping loosely fixed, and the damping sets how long each impact rings, hence how impulsive
 the signal is.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 import numpy as np
@@ -53,6 +53,7 @@ class PathFit:
     recorded_db: np.ndarray = None
     model_db: np.ndarray = None
     damping_at_bound: tuple = ()            # (frequency_hz, damping_ratio) of modes held at a bound
+    modes_residual_db: float = None         # residual_db of the modes alone, where an equaliser followed
 
 
 class _Problem:
@@ -86,13 +87,7 @@ class _Problem:
         background's part by the moments of a sum of independent signals."""
         if self.kurt is None:
             return np.zeros(0)
-        y = path.direct_gain * self.excerpt
-        for m in path.modes:
-            b, a = mode_filter(m, self.fs)
-            y = y + m.gain * lfilter(b, a, self.excerpt)
-        y = y - y.mean()
-        m2, m4 = float(np.mean(y ** 2)), float(np.mean(y ** 4))
-        k = (m4 + 6 * m2 * self.bg_var + 3 * self.bg_var ** 2) / (m2 + self.bg_var) ** 2
+        k = kurtosis_with_background(modes_output(path, self.excerpt, self.fs), self.bg_var)
         return np.array([self.kurt_weight * math.log(k / self.kurt) / math.log(1 + KURTOSIS_TOLERANCE)])
 
     def residual(self, theta):
@@ -102,6 +97,23 @@ class _Problem:
     def model_db(self, path):
         h2 = np.abs(path_response(path, self.f, self.fs, self.z)) ** 2
         return 10 * np.log10(self.mean(h2 * self.pt + self.pb) + 1e-30)
+
+
+def modes_output(path, x, fs_hz):
+    """x through the path's flat part and modes (not its equaliser)."""
+    y = path.direct_gain * x
+    for m in path.modes:
+        b, a = mode_filter(m, fs_hz)
+        y = y + m.gain * lfilter(b, a, x)
+    return y
+
+
+def kurtosis_with_background(y, bg_var):
+    """Kurtosis of y plus independent Gaussian noise of variance bg_var (the moments of a sum of
+    independent signals)."""
+    y = y - y.mean()
+    m2, m4 = float(np.mean(y ** 2)), float(np.mean(y ** 4))
+    return (m4 + 6 * m2 * bg_var + 3 * bg_var ** 2) / (m2 + bg_var) ** 2
 
 
 def _decode(theta):
@@ -174,6 +186,15 @@ def fit_path(f, p_rec, p_twin, p_bg, fs_hz, max_modes=MAX_MODES, min_bin_hz=0.0,
                    uncertainty=_uncertainty(best, path),
                    n_bins=prob.nb, bins_hz=prob.centres, recorded_db=prob.target,
                    model_db=prob.model_db(path), damping_at_bound=_damping_at_bound(best))
+
+
+def with_path(fit, path, f, p_rec, p_twin, p_bg, fs_hz, min_bin_hz=0.0) -> PathFit:
+    """fit with its path replaced (an equaliser added): model and residual on the same bins, the
+    modes' own residual kept as modes_residual_db."""
+    prob = _Problem(f, p_rec, p_twin, p_bg, fs_hz, min_bin_hz)
+    model = prob.model_db(path)
+    return replace(fit, path=path, model_db=model, residual_db=_rms(model - prob.target),
+                   modes_residual_db=fit.residual_db)
 
 
 def _power_matched(prob, path):

@@ -5,8 +5,12 @@ path (configuration section ``path``): the housing, the frame and the sensor mou
 structural modes in parallel with a flat part,
     H(f) = direct_gain + sum_k gain_k * R_k(f),
 R_k a second-order resonance of unit peak gain at frequency_hz_k with damping_ratio_k (the digital
-band-pass of scipy.signal.iirpeak with Q = 1 / (2 damping_ratio), exact at the peak). Applied to the
-ring acceleration after the sensor's anti-alias filter, before the background is added.
+band-pass of scipy.signal.iirpeak with Q = 1 / (2 damping_ratio), exact at the peak), optionally times
+an equaliser E(f) (``path.equalizer``: band_centres_hz, gains_db): the path's smooth remainder at
+1/3-octave resolution, what the modes leave of a measured frequency response, as a cascade of one
+peaking filter per band (Bristow-Johnson's audio-EQ biquad, bandwidth one third of an octave between
+the half-gain points, so that equal gains in neighbouring bands add to a flat response). Applied to
+the ring acceleration after the sensor's anti-alias filter, before the background is added.
 
 background (section ``background``): the machine's vibration that does not come from this bearing,
 added after the path: lines at multiples of the shaft speed (unbalance, misalignment) and of the supply
@@ -30,6 +34,8 @@ BAND_ORDER = 3         # Butterworth band-pass order per edge: the bands hardly 
 MAX_MODES = 12
 MAX_LINES = 20
 MAX_BANDS = 40
+EQUALIZER_LIMIT_DB = 40.0
+EQUALIZER_OCTAVES = 1.0 / 3
 _NOISE_STREAM = 0x5EED
 
 
@@ -44,6 +50,8 @@ class Mode:
 class PathParams:
     direct_gain: float = 1.0
     modes: tuple = ()
+    equalizer_centres_hz: tuple = ()
+    equalizer_gains_db: tuple = ()
 
     @classmethod
     def from_config(cls, data):
@@ -51,9 +59,10 @@ class PathParams:
             return None
         if not isinstance(data, dict):
             raise UserError('path: expected a mapping with direct_gain and modes')
-        extra = set(data) - {'direct_gain', 'modes', 'description'}
+        extra = set(data) - {'direct_gain', 'modes', 'equalizer', 'description'}
         if extra:
-            raise UserError(f'unknown key path.{sorted(extra)[0]} (known: description, direct_gain, modes)')
+            raise UserError(f'unknown key path.{sorted(extra)[0]} '
+                            '(known: description, direct_gain, modes, equalizer)')
         g0 = check_number('path.direct_gain', data.get('direct_gain', 1.0), 0.0, 1e6)
         modes = data.get('modes') or []
         if not isinstance(modes, list) or len(modes) > MAX_MODES:
@@ -67,12 +76,34 @@ class PathParams:
             out.append(Mode(check_number(f'{where}.frequency_hz', m['frequency_hz'], 1.0, 1e6),
                             check_number(f'{where}.damping_ratio', m['damping_ratio'], 1e-4, 0.9),
                             check_number(f'{where}.gain', m['gain'], 0.0, 1e6)))
-        return cls(direct_gain=g0, modes=tuple(out))
+        centres, gains = _equalizer_from_config(data.get('equalizer'))
+        return cls(direct_gain=g0, modes=tuple(out), equalizer_centres_hz=centres, equalizer_gains_db=gains)
 
     def to_config(self):
-        return {'direct_gain': self.direct_gain,
-                'modes': [{'frequency_hz': m.frequency_hz, 'damping_ratio': m.damping_ratio, 'gain': m.gain}
-                          for m in self.modes]}
+        out = {'direct_gain': self.direct_gain,
+               'modes': [{'frequency_hz': m.frequency_hz, 'damping_ratio': m.damping_ratio, 'gain': m.gain}
+                         for m in self.modes]}
+        if self.equalizer_centres_hz:
+            out['equalizer'] = {'band_centres_hz': list(self.equalizer_centres_hz),
+                                'gains_db': list(self.equalizer_gains_db)}
+        return out
+
+
+def _equalizer_from_config(data):
+    if data is None:
+        return (), ()
+    if not isinstance(data, dict) or set(data) != {'band_centres_hz', 'gains_db'}:
+        raise UserError('path.equalizer: expected a mapping with band_centres_hz and gains_db')
+    centres, gains = data['band_centres_hz'], data['gains_db']
+    if not isinstance(centres, list) or not isinstance(gains, list) or len(centres) != len(gains) \
+            or len(centres) > MAX_BANDS:
+        raise UserError(f'path.equalizer: band_centres_hz and gains_db must be lists of the same length '
+                        f'(at most {MAX_BANDS})')
+    c = tuple(check_number(f'path.equalizer.band_centres_hz[{i}]', v, 1.0, 1e6)
+              for i, v in enumerate(centres))
+    g = tuple(check_number(f'path.equalizer.gains_db[{i}]', v, -EQUALIZER_LIMIT_DB, EQUALIZER_LIMIT_DB)
+              for i, v in enumerate(gains))
+    return c, g
 
 
 @dataclass(frozen=True)
@@ -118,6 +149,34 @@ def mode_filter(mode, fs_hz):
     return iirpeak(mode.frequency_hz, 1.0 / (2.0 * mode.damping_ratio), fs=fs_hz)
 
 
+def peaking_filter(centre_hz, gain_db, fs_hz):
+    """(b, a) of one equaliser band (R. Bristow-Johnson, "Cookbook formulae for audio EQ biquad
+    filter coefficients": peaking EQ, bandwidth EQUALIZER_OCTAVES between the half-gain frequencies,
+    warped to the digital frequency); refuses a band at or above Nyquist."""
+    if not centre_hz < 0.5 * fs_hz * 0.999:
+        raise UserError(f'path equalizer band at {centre_hz:g} Hz: must lie below half the sample rate '
+                        f'({0.5 * fs_hz:g} Hz)')
+    w0 = 2 * math.pi * centre_hz / fs_hz
+    alpha = math.sin(w0) * math.sinh(math.log(2) / 2 * EQUALIZER_OCTAVES * w0 / math.sin(w0))
+    amp = 10 ** (gain_db / 40)
+    b = np.array([1 + alpha * amp, -2 * math.cos(w0), 1 - alpha * amp])
+    a = np.array([1 + alpha / amp, -2 * math.cos(w0), 1 - alpha / amp])
+    return b / a[0], a / a[0]
+
+
+def equalizer_sos(path, fs_hz):
+    """Second-order sections of the path's equaliser (None where it has none)."""
+    if not path.equalizer_centres_hz:
+        return None
+    return np.array([np.concatenate(peaking_filter(c, g, fs_hz))
+                     for c, g in zip(path.equalizer_centres_hz, path.equalizer_gains_db)])
+
+
+def biquad_response(b, a, z, z2):
+    """A second-order section's complex response at z = exp(-2j pi f / fs), z2 = z * z."""
+    return (b[0] + b[1] * z + b[2] * z2) / (a[0] + a[1] * z + a[2] * z2)
+
+
 def path_response(path, freq_hz, fs_hz, z=None):
     """Complex H at freq_hz (what the twin's filtering does, not an analog approximation); z, where
     given, is exp(-2j pi f / fs) at those frequencies (precomputed by a caller evaluating it often)."""
@@ -126,8 +185,9 @@ def path_response(path, freq_hz, fs_hz, z=None):
     z2 = z * z
     h = np.full(z.shape, path.direct_gain, dtype=complex)
     for m in path.modes:
-        b, a = mode_filter(m, fs_hz)
-        h += m.gain * (b[0] + b[1] * z + b[2] * z2) / (a[0] + a[1] * z + a[2] * z2)
+        h += m.gain * biquad_response(*mode_filter(m, fs_hz), z, z2)
+    for c, g in zip(path.equalizer_centres_hz, path.equalizer_gains_db):
+        h *= biquad_response(*peaking_filter(c, g, fs_hz), z, z2)
     return h
 
 
@@ -184,6 +244,8 @@ class SensorPath:
         self.seed = int(seed)
         self._modes = [(m.gain, *mode_filter(m, fs_hz)) for m in (path.modes if path else ())]
         self._mode_zi = [[np.zeros(2), np.zeros(2)] for _ in self._modes]
+        self._eq = equalizer_sos(path, fs_hz) if path else None
+        self._eq_zi = None if self._eq is None else [np.zeros((self._eq.shape[0], 2)) for _ in range(2)]
         bands = []
         if background:
             for c, rms in zip(background.band_centres_hz, background.band_rms_m_s2):
@@ -212,6 +274,8 @@ class SensorPath:
                 for (g, b, a), zi in zip(self._modes, self._mode_zi):
                     out, zi[ch] = lfilter(b, a, x, zi=zi[ch])
                     y = y + g * out
+                if self._eq is not None:
+                    y, self._eq_zi[ch] = sosfilt(self._eq, y, zi=self._eq_zi[ch])
                 x = y
             sig[key] = x
         if self.background is not None:
