@@ -19,7 +19,7 @@ import numpy as np
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.indicators import FAULT_TYPES
 from bearing_twin.analysis.plausibility import assess
-from bearing_twin.calibration.features import comparison_figures, spectrum_similarity, statistics
+from bearing_twin.calibration.features import comparison_figures, statistics
 from bearing_twin.bags.reader import bag_metadata, deserialize, open_bag
 from bearing_twin.bags.vibration import read_vibration
 from bearing_twin.errors import UserError
@@ -162,9 +162,10 @@ def compare(recorded_path, cfg, out_dir=None, settings=DetectorSettings(), max_d
         'fault_frequencies_hz': {k: float(v) for k, v in t.diagnosis.fault_frequencies_hz.items()},
         'line_frequency_difference_percent': agreement,
         'verdicts_agree': r.diagnosis.verdict == t.diagnosis.verdict,
-        'envelope_spectrum_similarity': spectrum_similarity(*r.diagnosis.spectrum, *t.diagnosis.spectrum),
     }
-    figs = comparison_figures(r.signal, r.fs_hz, r.diagnosis, t.signal, t.fs_hz, t.diagnosis)
+    figs = comparison_figures(r.signal, r.fs_hz, r.diagnosis, t.signal, t.fs_hz, t.diagnosis,
+                              settings.resolution_bins)
+    result['envelope_spectrum_similarity'] = figs['envelope_spectrum_similarity']
     result.update({k: figs[k] for k in TOP_LEVEL_FIGURES})
     result['band_levels'] = figs['bands']
     if out_dir is not None:

@@ -6,7 +6,8 @@ which the twin is fitted to a recording (calibrate). numpy/scipy only.
   centres 10^(n/10) Hz, edges at centre x 10^(+-1/20)) whose centres lie from 100 Hz to 0.4 fs;
 - fault_line_heights: for each fault family, the height of its envelope-spectrum fundamental over the
   local floor (dB), as the analysis found it (the analysis' own squared-envelope spectrum and band);
-- spectrum_similarity: cosine similarity of two envelope spectra on a common grid (1 = same shape).
+- spectrum_similarity: cosine similarity of two envelope spectra on a common grid (1 = same shape),
+  each smoothed to a stated resolution first (envelope_similarity: the detector's own).
 """
 import math
 
@@ -27,15 +28,35 @@ def statistics(x) -> dict:
     return {'rms_m_s2': rms, 'kurtosis': kurt, 'crest_factor': crest}
 
 
-def spectrum_similarity(f1, a1, f2, a2) -> float:
+def spectrum_similarity(f1, a1, f2, a2, resolution_hz=None) -> float:
+    """Cosine similarity of two amplitude spectra on a common grid from 1 Hz, after the power of each is
+    averaged over resolution_hz (Daniell's smoothed periodogram; None: bin by bin).
+
+    A periodogram does not converge as the record grows: each bin of a noise floor keeps the scatter of
+    a Rayleigh amplitude, so two records of one process agree bin by bin only to E[a]^2 / E[a^2] = pi/4
+    on their floors, and a speed 0.05 % apart moves their 30th lines by bins. Averaging over M bins
+    leaves a relative scatter of 1 / sqrt(M) and takes each line in whole."""
     top = min(f1[-1], f2[-1])
     df = max(f1[1] - f1[0], f2[1] - f2[0])
     grid = np.arange(1.0, top, df)
     if grid.size < 8:
         return float('nan')
     u, v = np.interp(grid, f1, a1), np.interp(grid, f2, a2)
+    m = 1 if resolution_hz is None else max(1, int(round(resolution_hz / df)))
+    if m > 1:
+        kernel = np.ones(m) / m
+        u, v = (np.sqrt(np.convolve(w * w, kernel, mode='same')) for w in (u, v))
     nu, nv = np.linalg.norm(u), np.linalg.norm(v)
     return float(u @ v / (nu * nv)) if nu > 0 and nv > 0 else float('nan')
+
+
+def envelope_similarity(diag_rec, diag_twin, resolution_bins) -> float:
+    """spectrum_similarity of two diagnoses' envelope spectra at the resolution the detector needs of a
+    record: min(FTF, shaft frequency) over resolution_bins (DetectorSettings), at which the families'
+    lines and their cage and shaft sidebands stay apart."""
+    ff = diag_rec.fault_frequencies_hz
+    return spectrum_similarity(*diag_rec.spectrum, *diag_twin.spectrum,
+                               resolution_hz=min(ff['ftf'], ff['shaft']) / resolution_bins)
 
 
 def psd(x, fs_hz, resolution_hz=2.0):
@@ -96,8 +117,9 @@ def rms_db(a, b):
     return 20 * math.log10(a / b) if a > 0 and b > 0 else float('nan')
 
 
-def comparison_figures(x_rec, fs_rec, diag_rec, x_twin, fs_twin, diag_twin) -> dict:
-    """Recorded against twin: the figures compare reports and calibrate fits to."""
+def comparison_figures(x_rec, fs_rec, diag_rec, x_twin, fs_twin, diag_twin, resolution_bins) -> dict:
+    """Recorded against twin: the figures compare reports and calibrate fits to (resolution_bins: the
+    detector's, DetectorSettings.resolution_bins)."""
     sr, st = statistics(x_rec), statistics(x_twin)
     hr, ht = fault_line_heights(diag_rec), fault_line_heights(diag_twin)
     bands = band_comparison(x_rec, fs_rec, x_twin, fs_twin)
@@ -109,7 +131,7 @@ def comparison_figures(x_rec, fs_rec, diag_rec, x_twin, fs_twin, diag_twin) -> d
         'band_levels_within_3db_fraction': bands['band_levels_within_3db_fraction'],
         'fault_line_db_recorded': hr, 'fault_line_db_twin': ht,
         'fault_line_db_difference': {k: ht[k] - hr[k] for k in hr if k in ht},
-        'envelope_spectrum_similarity': spectrum_similarity(*diag_rec.spectrum, *diag_twin.spectrum),
+        'envelope_spectrum_similarity': envelope_similarity(diag_rec, diag_twin, resolution_bins),
         'verdict_recorded': diag_rec.verdict, 'verdict_twin': diag_twin.verdict,
         'verdicts_agree': diag_rec.verdict == diag_twin.verdict,
         'bands': bands,

@@ -321,7 +321,8 @@ def figures(x_rec, fs_rec, diag_rec, y_twin, fs_twin, shaft_twin_hz, geometry, s
         dt = diagnose(y_twin, fs_twin, shaft_twin_hz, geometry, settings)
     except ValueError as exc:
         raise UserError(f'twin signal: {exc}') from None
-    return {**F.comparison_figures(x_rec, fs_rec, diag_rec, y_twin, fs_twin, dt), 'diagnosis_twin': dt}
+    return {**F.comparison_figures(x_rec, fs_rec, diag_rec, y_twin, fs_twin, dt, settings.resolution_bins),
+            'diagnosis_twin': dt}
 
 
 def calibrate(paths, bearing, channel=None, fs=None, rpm=None, fault=None, progress=None,
