@@ -92,6 +92,40 @@ def test_equalizer_restores_band_levels_the_modes_cannot_reach(ring):
     assert with_eq.modes == modes_only.modes
 
 
+def test_equalizer_keeps_the_records_kurtosis_where_asked(ring):
+    """The same shaped path, and a record whose impacts are diluted (its kurtosis a fifth below what the
+    twin shows through that path, as broadband vibration the twin lacks would make it): with the
+    kurtosis residual the equalised twin's kurtosis moves most of the way to the record's (measured:
+    +25 % off without it, +7 % with it), and its band levels stay within 1.5 dB."""
+    from scipy.signal import sosfilt
+    from bearing_twin.calibration.path import kurtosis_with_background, modes_output
+    from bearing_twin.model.transmission import equalizer_sos
+    centres = tuple(10 ** (n / 10) for n in range(20, 37))
+    gains = tuple(-12.0 if c < 350 else 6.0 if 600 < c < 850 else 0.0 for c in centres)
+    shaped = PathParams(direct_gain=2.0, modes=TRUE_PATH.modes, equalizer_centres_hz=centres,
+                        equalizer_gains_db=gains)
+    y = synthesize(ring, shaped, TRUE_BG, FS)
+    f, py = F.psd(y, FS, 5.0)
+    _, pa = F.psd(ring['accel_y'], FS, 5.0)
+    p_bg = background_psd(TRUE_BG, f, FS)
+    bg_var = float(np.sum(p_bg) * (f[1] - f[0]))
+    modes_only = fit_path(f, py, pa, p_bg, FS, min_bin_hz=2 * 107.4).path
+    excerpt = modes_output(modes_only, ring['accel_y'][:int(FS)], FS)
+
+    def kurt(path):
+        return kurtosis_with_background(sosfilt(equalizer_sos(path, FS), excerpt), bg_var)
+
+    target = 0.8 * kurt(fit_equalizer(f, py, pa, modes_only, p_bg, FS))
+    plain = fit_equalizer(f, py, pa, modes_only, p_bg, FS)
+    kept = fit_equalizer(f, py, pa, modes_only, p_bg, FS, kurtosis=(excerpt, target, bg_var))
+    off_plain, off_kept = (abs(math.log(kurt(p) / target)) for p in (plain, kept))
+    print(f'kurtosis off by {off_plain:.3f} (ln) without the residual, {off_kept:.3f} with it')
+    assert off_kept < 0.4 * off_plain
+    _, rec = F.third_octave_levels(y, FS)
+    _, lk = F.third_octave_levels(synthesize(ring, kept, TRUE_BG, FS), FS)
+    assert np.max(np.abs(lk - rec)) < 1.5
+
+
 def test_background_recovered_from_a_synthetic_healthy_record():
     """Shaft lines within 5 % where they stand 20 dB over the broadband floor, within 50 % where they
     stand less (the 4x line here); absent ones read 0; broadband 1/3-octave levels within 1 dB."""

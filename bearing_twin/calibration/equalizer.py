@@ -17,7 +17,10 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
+from scipy.signal import sosfilt
+
 from bearing_twin.calibration.features import BAND_TOP_FRACTION, band_levels_from_psd, third_octave_centres
+from bearing_twin.calibration.path import KURTOSIS_TOLERANCE, KURTOSIS_WEIGHT, kurtosis_with_background
 from bearing_twin.model.transmission import PathParams, biquad_response, path_response, peaking_filter
 
 FIT_LIMIT_DB = 20.0      # a factor 10 in amplitude: beyond it the modes, not the remainder, are amiss
@@ -28,9 +31,12 @@ SMOOTHNESS_WEIGHT = 0.1
 STEP_DB = 1e-3           # for each filter's slope in its gain
 
 
-def fit_equalizer(f, p_rec, p_twin, path, p_bg, fs_hz) -> PathParams:
+def fit_equalizer(f, p_rec, p_twin, path, p_bg, fs_hz, kurtosis=None) -> PathParams:
     """path with an equaliser such that |H|^2 p_twin + p_bg has the record's 1/3-octave band levels
-    (f and the PSDs on one grid; the bands of features.third_octave_centres from 100 Hz to 0.4 fs)."""
+    (f and the PSDs on one grid; the bands of features.third_octave_centres from 100 Hz to 0.4 fs).
+    kurtosis: (the twin's signal through the path's modes, the recorded kurtosis, the background's
+    variance): one more residual, weighted as in the modes' fit, keeps the record's kurtosis (lowering
+    the fault's steady low-frequency lines makes the rest more impulsive)."""
     centres = third_octave_centres(BAND_TOP_FRACTION * fs_hz)
     if centres.size == 0:
         return path
@@ -61,16 +67,30 @@ def fit_equalizer(f, p_rec, p_twin, path, p_bg, fs_hz) -> PathParams:
         band = member @ (shaped + p_bg) * df
         return shaped, slope, band
 
+    weight = math.sqrt(centres.size) * KURTOSIS_WEIGHT / math.log(1 + KURTOSIS_TOLERANCE)
+
+    def kurtosis_term(gains):
+        if kurtosis is None:
+            return np.empty(0)
+        y, k_rec, bg_var = kurtosis
+        sos = np.array([np.concatenate(peaking_filter(c, g, fs_hz)) for c, g in zip(centres, gains)])
+        return np.array([weight * math.log(kurtosis_with_background(sosfilt(sos, y), bg_var) / k_rec)])
+
     def residual(gains):
         _, _, band = parts(gains)
         return np.concatenate([10 * np.log10(np.maximum(band, 1e-30)) - rec, SIZE_WEIGHT * gains,
-                               SMOOTHNESS_WEIGHT * np.diff(gains)])
+                               SMOOTHNESS_WEIGHT * np.diff(gains), kurtosis_term(gains)])
 
     def jacobian(gains):
         shaped, slope, band = parts(gains)
         data = (10 / math.log(10)) * (member * shaped) @ slope.T * df / np.maximum(band, 1e-30)[:, None]
         n = centres.size
-        return np.vstack([data, SIZE_WEIGHT * np.eye(n), SMOOTHNESS_WEIGHT * np.diff(np.eye(n), axis=0)])
+        rows = [data, SIZE_WEIGHT * np.eye(n), SMOOTHNESS_WEIGHT * np.diff(np.eye(n), axis=0)]
+        if kurtosis is not None:
+            k0 = kurtosis_term(gains)[0]
+            rows.append(np.array([[(kurtosis_term(gains + STEP_DB * e)[0] - k0) / STEP_DB
+                                   for e in np.eye(n)]]))
+        return np.vstack(rows)
 
     res = least_squares(residual, np.zeros(centres.size), jac=jacobian,
                         bounds=(-FIT_LIMIT_DB, FIT_LIMIT_DB), method='trf')

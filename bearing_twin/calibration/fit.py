@@ -40,7 +40,8 @@ from bearing_twin.calibration import features as F
 from bearing_twin.calibration.equalizer import FIT_LIMIT_DB as EQ_LIMIT_DB
 from bearing_twin.calibration.equalizer import equalizer_at_limit, fit_equalizer
 from bearing_twin.calibration.background import background_psd, fit_background, fit_bands
-from bearing_twin.calibration.path import DAMPING_BOUNDS, fit_path, with_path
+from bearing_twin.calibration.path import (DAMPING_BOUNDS, KURTOSIS_EXCERPT_S, fit_path, modes_output,
+                                           with_path)
 from bearing_twin.errors import UserError
 from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_geometry
 from bearing_twin.model.faults import LOCATIONS
@@ -279,7 +280,10 @@ class _Target:
         modes_residual = pf.residual_db
         if equalize:
             p_bg = background_psd(bg, f, self.fs) + _line_psd(bg, f, shaft, supply)
-            eq = fit_equalizer(f, self.p, pa, pf.path, p_bg, self.fs)
+            filled_var = float(np.sum(background_psd(bg, f, self.fs)) * (f[1] - f[0]))
+            excerpt = modes_output(pf.path, sim['accel_y'][:int(KURTOSIS_EXCERPT_S * self.fs)], self.fs)
+            eq = fit_equalizer(f, self.p, pa, pf.path, p_bg, self.fs,
+                               kurtosis=(excerpt, self.kurtosis, filled_var))
             pf = with_path(pf, eq, f, self.p, pa, p_bg, self.fs, min_bin_hz=2 * self.line_spacing)
         y = synthesize(sim, pf.path, bg, self.fs)
         fig = figures(self.x, self.fs, self.diagnosis, y, self.fs, shaft, self.geometry, self.settings)
