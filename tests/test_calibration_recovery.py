@@ -70,19 +70,26 @@ def test_equalizer_band_has_its_gain_at_its_centre_and_none_far_away():
         assert np.all(np.abs(h[2:]) < 0.05 * abs(gain))
 
 
-def test_equalizer_restores_band_levels_the_modes_cannot_reach(ring):
-    """A path whose response is also shaped at 1/3-octave resolution (12 dB down from 100 to 316 Hz,
-    6 dB up at 630-800 Hz, as a frame's response between its modes can be): the modes alone leave bands
-    more than 3 dB off; with the fitted equaliser every band lies within 1 dB of the record's."""
+@pytest.fixture(scope='module')
+def shaped(ring):
+    """The twin's output through a path whose response is also shaped at 1/3-octave resolution (12 dB
+    down from 100 to 316 Hz, 6 dB up at 630-800 Hz, as a frame's response between its modes can be),
+    its PSDs and the path's modes fitted to it: (y, f, p_record, p_twin, p_background, modes)."""
     centres = tuple(10 ** (n / 10) for n in range(20, 37))
     gains = tuple(-12.0 if c < 350 else 6.0 if 600 < c < 850 else 0.0 for c in centres)
-    shaped = PathParams(direct_gain=2.0, modes=TRUE_PATH.modes, equalizer_centres_hz=centres,
-                        equalizer_gains_db=gains)
-    y = synthesize(ring, shaped, TRUE_BG, FS)
+    path = PathParams(direct_gain=2.0, modes=TRUE_PATH.modes, equalizer_centres_hz=centres,
+                      equalizer_gains_db=gains)
+    y = synthesize(ring, path, TRUE_BG, FS)
     f, py = F.psd(y, FS, 5.0)
     _, pa = F.psd(ring['accel_y'], FS, 5.0)
     p_bg = background_psd(TRUE_BG, f, FS)
-    modes_only = fit_path(f, py, pa, p_bg, FS, min_bin_hz=2 * 107.4).path
+    return y, f, py, pa, p_bg, fit_path(f, py, pa, p_bg, FS, min_bin_hz=2 * 107.4).path
+
+
+def test_equalizer_restores_band_levels_the_modes_cannot_reach(ring, shaped):
+    """Through the shaped path the modes alone leave bands more than 3 dB off; with the fitted
+    equaliser every band lies within 1 dB of the record's."""
+    y, f, py, pa, p_bg, modes_only = shaped
     with_eq = fit_equalizer(f, py, pa, modes_only, p_bg, FS)
     _, rec = F.third_octave_levels(y, FS)
     _, l0 = F.third_octave_levels(synthesize(ring, modes_only, TRUE_BG, FS), FS)
@@ -92,7 +99,7 @@ def test_equalizer_restores_band_levels_the_modes_cannot_reach(ring):
     assert with_eq.modes == modes_only.modes
 
 
-def test_equalizer_keeps_the_records_kurtosis_where_asked(ring):
+def test_equalizer_keeps_the_records_kurtosis_where_asked(ring, shaped):
     """The same shaped path, and a record whose impacts are diluted (its kurtosis a fifth below what the
     twin shows through that path, as broadband vibration the twin lacks would make it): with the
     kurtosis residual the equalised twin's kurtosis moves most of the way to the record's (measured:
@@ -100,23 +107,15 @@ def test_equalizer_keeps_the_records_kurtosis_where_asked(ring):
     from scipy.signal import sosfilt
     from bearing_twin.calibration.path import kurtosis_with_background, modes_output
     from bearing_twin.model.transmission import equalizer_sos
-    centres = tuple(10 ** (n / 10) for n in range(20, 37))
-    gains = tuple(-12.0 if c < 350 else 6.0 if 600 < c < 850 else 0.0 for c in centres)
-    shaped = PathParams(direct_gain=2.0, modes=TRUE_PATH.modes, equalizer_centres_hz=centres,
-                        equalizer_gains_db=gains)
-    y = synthesize(ring, shaped, TRUE_BG, FS)
-    f, py = F.psd(y, FS, 5.0)
-    _, pa = F.psd(ring['accel_y'], FS, 5.0)
-    p_bg = background_psd(TRUE_BG, f, FS)
+    y, f, py, pa, p_bg, modes_only = shaped
     bg_var = float(np.sum(p_bg) * (f[1] - f[0]))
-    modes_only = fit_path(f, py, pa, p_bg, FS, min_bin_hz=2 * 107.4).path
     excerpt = modes_output(modes_only, ring['accel_y'][:int(FS)], FS)
 
     def kurt(path):
         return kurtosis_with_background(sosfilt(equalizer_sos(path, FS), excerpt), bg_var)
 
-    target = 0.8 * kurt(fit_equalizer(f, py, pa, modes_only, p_bg, FS))
     plain = fit_equalizer(f, py, pa, modes_only, p_bg, FS)
+    target = 0.8 * kurt(plain)
     kept = fit_equalizer(f, py, pa, modes_only, p_bg, FS, kurtosis=(excerpt, target, bg_var))
     off_plain, off_kept = (abs(math.log(kurt(p) / target)) for p in (plain, kept))
     print(f'kurtosis off by {off_plain:.3f} (ln) without the residual, {off_kept:.3f} with it')

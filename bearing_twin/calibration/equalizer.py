@@ -9,19 +9,21 @@ level in that band: bounded scipy.optimize.least_squares on the band levels in d
 also reaches its neighbours, so the gains are fitted together), the gains held within +-FIT_LIMIT_DB
 and pulled weakly towards 0 dB and towards their neighbours' (the remainder of a frame's response is
 smooth at this resolution), so that a band the twin's part cannot fill, where no line of the twin's
-falls, does not trade against its neighbours.
+falls, does not trade against its neighbours. Where the recorded kurtosis is given, one more residual
+keeps it, as in the modes' fit: lowering the fault's steady low-frequency lines to the record's band
+levels leaves the rest of the twin's signal more impulsive than the record.
 """
 from dataclasses import replace
 import math
 
 import numpy as np
 from scipy.optimize import least_squares
-
 from scipy.signal import sosfilt
 
 from bearing_twin.calibration.features import BAND_TOP_FRACTION, band_levels_from_psd, third_octave_centres
 from bearing_twin.calibration.path import KURTOSIS_TOLERANCE, KURTOSIS_WEIGHT, kurtosis_with_background
-from bearing_twin.model.transmission import PathParams, biquad_response, path_response, peaking_filter
+from bearing_twin.model.transmission import (PathParams, biquad_response, equalizer_sos, path_response,
+                                             peaking_filter)
 
 FIT_LIMIT_DB = 20.0      # a factor 10 in amplitude: beyond it the modes, not the remainder, are amiss
 # dB of residual per dB of gain: a gain of 20 dB weighs like 1 dB off in one band, a step of 10 dB
@@ -73,7 +75,8 @@ def fit_equalizer(f, p_rec, p_twin, path, p_bg, fs_hz, kurtosis=None) -> PathPar
         if kurtosis is None:
             return np.empty(0)
         y, k_rec, bg_var = kurtosis
-        sos = np.array([np.concatenate(peaking_filter(c, g, fs_hz)) for c, g in zip(centres, gains)])
+        eq = replace(base, equalizer_centres_hz=tuple(centres), equalizer_gains_db=tuple(gains))
+        sos = equalizer_sos(eq, fs_hz)
         return np.array([weight * math.log(kurtosis_with_background(sosfilt(sos, y), bg_var) / k_rec)])
 
     def residual(gains):
