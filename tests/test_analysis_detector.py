@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose, minimum_duration_s
-from bearing_twin.analysis.envelope import squared_envelope_spectrum
+from bearing_twin.analysis.envelope import band_analytic, squared_envelope_spectrum
 from bearing_twin.analysis.evaluation import evaluate
 from bearing_twin.analysis.indicators import family_evidence
 from bearing_twin.analysis.prewhitening import cepstrum_prewhiten
 from bearing_twin.analysis.synthetic import impulse_train_signal
 from bearing_twin.analysis.velocity import iso_zone, velocity_rms_mm_s
 from bearing_twin.errors import UserError
-from bearing_twin.model.bearing_geometry import bearing_by_designation
+from bearing_twin.model.bearing_geometry import bearing_by_designation, fault_frequencies
 
 FS = 20000.0
 G = bearing_by_designation('6205')
@@ -78,6 +78,27 @@ def test_a_discrete_line_at_bpfo_without_impacts_is_not_a_fault():
     # A pure tone at BPFO (e.g. varying compliance) has no impulsive envelope.
     s = impulse_train_signal(FS, 2.0, G, 25.0, 'healthy', tones=((G.orders()['bpfo'], 5.0),), seed=2)
     assert diagnose(s.signal, FS, 25.0, G).verdict == 'healthy'
+
+
+@pytest.mark.parametrize('seed', [1, 2, 3])
+def test_lines_of_modulated_noise_in_one_band_only_are_not_a_location(seed):
+    """Gaussian noise in 4.3-4.7 kHz, its amplitude modulated by 50 % at BPFI, on white noise (12 kHz,
+    6205 at 1770 rpm): BPFI's lines stand 12-16 decades out in the kurtogram's band and nowhere else,
+    and that band is no more impulsive than modulated noise can be. Unconfirmed: unclear, where a
+    location needs the family in a second spectrum or impacts in its band (these seeds are the ones
+    whose kurtogram picks the modulated band)."""
+    fs, shaft, n = 12000.0, 29.5, 48000
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / fs
+    band = band_analytic(rng.standard_normal(n), fs, (4300.0, 4700.0)).real
+    bpfi = fault_frequencies(G, shaft)['bpfi']
+    x = rng.standard_normal(n) + 0.25 * band / band.std() * (1 + 0.5 * np.cos(2 * np.pi * bpfi * t))
+    d = diagnose(x, fs, shaft, G)
+    assert d.indicators['inner_race']['significant']
+    assert d.details['confidence_inputs']['consistency'] == pytest.approx(1 / 3, abs=1e-3)
+    assert d.verdict == 'unclear'
+    assert not d.details['confirmation']['impulsive']
+    assert any('not confirmed' in e for e in d.to_dict()['evidence'])
 
 
 def test_two_equal_faults_are_both_reported_and_the_confidence_falls():

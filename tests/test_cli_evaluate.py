@@ -99,14 +99,15 @@ def test_evaluate_refuses_a_folder_without_catalog_and_an_unknown_label(tmp_path
                     reason=f'fan-end CWRU records not found at {CWRU_FE}')
 def test_fan_end_records_with_channel_and_bearing_given(capsys):
     """The fan-end 6203 records, channel and bearing given on the command line as a user would.
-    Measured: 15 of 23 located, 1 wrong place (OR007@12_0, at confidence >= 0.5), 6 unclear: the six
-    ball faults, whose kurtosis (15-26) says impacts are there while no family's lines are significant
-    (a 6203's 2 x BSF, 3.99 shaft orders, and BSF sit next to shaft harmonics, and nothing stands out
-    beside them), and 1 called healthy (OR007@12_1)."""
+    Measured: 15 of 23 located, no wrong place, 7 unclear: the six ball faults, whose kurtosis (15-26)
+    says impacts are there while no family's lines are significant (a 6203's 2 x BSF, 3.99 shaft
+    orders, and BSF sit next to shaft harmonics, and nothing stands out beside them), and OR007@12_0
+    (one BPFI line in the kurtogram's band only, a band no more impulsive than modulated noise); 1
+    called healthy (OR007@12_1)."""
     args = ['evaluate', str(CWRU_FE), '--channel', 'FE', '--bearing', '6203', '--no-timing', '--json']
     assert main(args) == 0
     c = json.loads(capsys.readouterr().out)['counts']
     assert c['fault_records'] == 23
     assert c['correct_location'] >= 15
-    assert c['confidently_wrong'] <= 1
+    assert c['confidently_wrong'] == 0
     assert c['called_healthy'] <= 1

@@ -14,12 +14,13 @@ RIDGE = 1e-4   # a weak penalty keeps the fit finite where one feature separates
 
 def design(results):
     """(fault X, fault y, healthy X, healthy y): features and 'the verdict is right' (1/0) of the
-    fault-verdict and healthy-verdict records (a fault verdict that came out unclear counts by its
-    leading family)."""
+    fault-verdict and healthy-verdict records (a fault verdict that came out unclear because a second
+    family competes counts by its leading family; one whose family the detector did not confirm is
+    never given, and is left out)."""
     fx, fy, hx, hy = [], [], [], []
     for r in results:
         ci = r.details.get('confidence_inputs')
-        if not ci:
+        if not ci or not ci.get('confirmed', True):
             continue
         if ci['kind'] == 'fault':
             fx.append(fault_features(ci['lead_excess'], ci['runner_excess'], ci['consistency']))

@@ -15,7 +15,8 @@ Pipeline (one fixed set of settings for every input):
 5. healthy where no family is significant, unless the record is more impulsive than noise without
    impacts can be (impulsiveness.py): then 'unclear'; otherwise the strongest significant family,
    with a confidence that estimates the probability that the verdict is right (confidence.py);
-   'unclear' where two families are significant and neither is likely right.
+   'unclear' where two families are significant and neither is likely right, or where the family is
+   significant in the kurtogram's band only and that band is no more impulsive than modulated noise.
 """
 from dataclasses import dataclass, field
 import math
@@ -24,7 +25,8 @@ import numpy as np
 
 from bearing_twin.model.bearing_geometry import fault_frequencies
 from bearing_twin.analysis.confidence import fault_confidence, healthy_confidence
-from bearing_twin.analysis.envelope import band_squared_envelope_spectra, squared_envelope_spectrum
+from bearing_twin.analysis.envelope import (band_analytic, band_squared_envelope_spectra,
+                                             squared_envelope_spectrum)
 from bearing_twin.analysis.impulsiveness import MODULATED_NOISE_MAX_KURTOSIS, impulsiveness
 from bearing_twin.analysis.indicators import FAULT_TYPES, family_evidence
 from bearing_twin.analysis.kurtogram import fast_kurtogram
@@ -240,7 +242,7 @@ def _spectra(x, y, fs, ff, geometry, speed, max_f, settings, details):
     f, a = squared_envelope_spectrum(r, fs, kg.band_hz, max_f)
     ev = family_evidence(f, a, geometry, shaft_hz, settings, min(max_f, _testable_hz(kg.band_hz)),
                          speed_error)
-    out.append(_entry(SPECTRA[1], kg.band_hz, (f, a), ev))
+    out.append(dict(_entry(SPECTRA[1], kg.band_hz, (f, a), ev), band_signal=(r, fs)))
     summed = _band_sum(y, fs, ff, geometry, speed, max_f, settings, details)
     if summed is not None:
         out.append(summed)
@@ -373,10 +375,12 @@ def _decide(spectra, duration_s, ff, settings, details, imp):
     lead = ranked[0]
     s1 = own[lead] - threshold
     s2 = own[ranked[1]] - threshold if len(ranked) > 1 else 0.0
-    consistency = sum(strength(s['lp'][lead]) >= threshold for s in spectra) / n
+    seen_in = [s for s in spectra if strength(s['lp'][lead]) >= threshold]
+    consistency = len(seen_in) / n
     conf = fault_confidence(s1, s2, consistency)
     details['confidence_inputs'] = {'kind': 'fault', 'lead': lead, 'lead_excess': round(s1, 4),
-                                    'runner_excess': round(s2, 4), 'consistency': round(consistency, 4)}
+                                    'runner_excess': round(s2, 4), 'consistency': round(consistency, 4),
+                                    'confirmed': True}
     evidence.append(f'{lead}: own lines {own[lead]:.1f} decades (p corrected for {n} spectra; '
                     f'threshold {threshold:.1f}), with support {ranked_by[lead]:.1f}')
     for t in ranked[1:]:
@@ -384,6 +388,21 @@ def _decide(spectra, duration_s, ff, settings, details, imp):
     if len(ranked) > 1 and conf < 0.5:
         evidence.append('two families compete and neither is likely right: unclear')
         return 'unclear', round(1.0 - conf, 4), lead, own
+    if [sp['method'] for sp in seen_in] == [SPECTRA[1]]:
+        # The kurtogram chose its band for the largest kurtosis, and a band of noise modulated at some
+        # rate raises the kurtosis as impacts do: where that band's kurtosis stays within what modulated
+        # noise gives, it was chosen for a modulation, and its lines are that modulation's. Impacts
+        # would also ring the other resonances they reach, which the other two spectra look at.
+        signal, fs = seen_in[0]['band_signal']
+        band = tuple(float(b) for b in seen_in[0]['band_hz'])
+        imp_band = impulsiveness(band_analytic(signal, fs, band).real, settings.pfa)
+        details['confirmation'] = {'band_hz': list(band), **imp_band.to_dict()}
+        if not imp_band.impulsive:
+            details['confidence_inputs']['confirmed'] = False
+            evidence.append(f'{lead} significant in the kurtogram band {band[0]:.0f}-{band[1]:.0f} Hz only, '
+                            f'whose kurtosis {imp_band.kurtosis:.2f} is within what modulated noise gives '
+                            f'({imp_band.threshold:.2f} at pfa): not confirmed, unclear')
+            return 'unclear', round(1.0 - conf, 4), lead, own
     return lead, conf, lead, own
 
 

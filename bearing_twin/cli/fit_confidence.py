@@ -50,8 +50,11 @@ def run(args):
         print(json.dumps({'model': model, 'records': len(ev.results), 'counts': c,
                           'ece_in_sample': ece_in, 'ece_cross_validated': ece_cv}))
     else:
+        unconfirmed = sum(not (r.details.get('confidence_inputs') or {}).get('confirmed', True)
+                          for r in ev.results)
         print(f'twin sweep: {len(ev.results)} records ({c["healthy_windows"]} healthy), '
-              f'{fy.size} with a significant family, {hy.size} with none')
+              f'{fy.size} with a significant family, {hy.size} with none, {unconfirmed} unclear for want '
+              'of a confirmation (left out)')
         print(f'fault model {model["fault"]}, healthy model {model["healthy"]}')
         print(format_reliability(rows_in, ece_in, 'reliability, in sample'))
         print(format_reliability(rows_cv, ece_cv, 'reliability, two-fold cross-validated'))
