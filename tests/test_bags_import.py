@@ -64,11 +64,17 @@ def test_import_csv_time_column_assumes_g_and_says_so(tmp_path):
     np.testing.assert_allclose(rec.signal, x * G_M_S2, atol=1e-6)
 
 
-def test_import_csv_speed_column_and_units_in_name(tmp_path):
+@pytest.mark.parametrize('name, sep', [('run.csv', ','), ('run.tsv', '\t'), ('run_de.csv', ';')])
+def test_import_csv_speed_column_and_units_in_name(tmp_path, name, sep):
+    """A comma, tab or semicolon table (the last with decimal commas) gives the same bag."""
     fs, n = 5000.0, 5000
     x = np.random.default_rng(1).normal(size=n)
     rpm = np.linspace(1200, 1500, n)
-    src = _write_csv(tmp_path / 'run.csv', ['accel_m_s2', 'speed_rpm'], zip(x, rpm))
+    rows = [f'{float(a)!r}{sep}{float(b)!r}' for a, b in zip(x, rpm)]
+    if sep == ';':
+        rows = [r.replace('.', ',') for r in rows]
+    src = tmp_path / name
+    src.write_text(sep.join(['accel_m_s2', 'speed_rpm']) + '\n' + '\n'.join(rows) + '\n')
     out = tmp_path / 'run.mcap'
     code, _, err = cli('import', src, '--out', out, '--fs', fs, '--speed-column', 'speed_rpm',
                        '--chunk-s', 0.05)
@@ -119,7 +125,8 @@ def test_mat_without_accelerometer_channel(tmp_path):
     ('empty.csv', b'', 'empty CSV'),
     ('foreign.mat', b'this is a text file, not MATLAB\n' * 20, 'cannot read as a MATLAB file'),
     ('foreign.wav', b'RIFF....nope' * 10, 'not a readable WAV'),
-    ('data.txt', b'1,2,3\n', 'cannot import'),
+    ('data.npz', b'PK\x03\x04' + bytes(100), 'cannot import'),
+    ('data.bin', bytes(range(256)), 'unknown file type'),
 ])
 def test_bad_input_files(tmp_path, name, content, match):
     src = tmp_path / name

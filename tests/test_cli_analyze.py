@@ -62,6 +62,28 @@ def test_csv_with_time_column(tmp_path, capsys, outer):
     assert d['verdict'] == 'outer_race' and d['source']['fs_hz'] == pytest.approx(FS, rel=1e-6)
 
 
+def test_text_tables_of_other_separators_read_as_csv_does(tmp_path, capsys, outer):
+    """Tab-separated columns without a header under a name that is no extension (the IMS bearing
+    data's layout, '2004.02.12.10.32.39'), blank-separated .txt, semicolons with decimal commas: the
+    same samples as a CSV, so the same verdict; a headerless table's column is chosen by its index."""
+    x = np.round(outer.signal, 6)
+    noise = np.random.default_rng(3).normal(size=x.size)
+    np.savetxt(tmp_path / 'rec.csv', x[:, None], fmt='%.6f', header='accel_y', comments='')
+    np.savetxt(tmp_path / '2004.02.12.10.32.39', np.column_stack([noise, x]), fmt='%.6f', delimiter='\t')
+    np.savetxt(tmp_path / 'rec.txt', np.column_stack([noise, x]), fmt='%.6f')
+    (tmp_path / 'rec_de.csv').write_text('zeit;accel_g\n' + '\n'.join(
+        f'{i / FS:.6f};{v:.6f}'.replace('.', ',') for i, v in enumerate(x)))
+    ref = _json(capsys, tmp_path / 'rec.csv', '--fs', FS, '--rpm', SHAFT * 60)
+    assert ref['verdict'] == 'outer_race'
+    for name, extra in (('2004.02.12.10.32.39', ['--channel', '1']), ('rec.txt', ['--channel', '1']),
+                        ('rec_de.csv', [])):
+        d = _json(capsys, tmp_path / name, '--fs', FS, '--rpm', SHAFT * 60, *extra)
+        assert {k: v for k, v in d.items() if k != 'source'} == \
+            {k: v for k, v in ref.items() if k != 'source'}, name
+    rc, _, err = _run(capsys, tmp_path / 'rec.txt', '--fs', FS, '--rpm', SHAFT * 60)
+    assert rc == 2 and 'column index' in err and len(err.strip().splitlines()) == 1
+
+
 def test_wav_needs_rpm_and_reads_its_rate(tmp_path, capsys, outer):
     p = tmp_path / 'rec.wav'
     pcm = np.round(outer.signal / np.abs(outer.signal).max() * 30000).astype('<i2')
@@ -178,9 +200,8 @@ def _bad(tmp_path, outer):
     cases['bad geometry'] = ([good, '--fs', FS, '--rpm', 1800, '--geometry', '9,7.9'], 'geometry')
     cases['bad pfa'] = ([good, '--fs', FS, '--rpm', 1800, '--pfa', 0.9], '--pfa=0.9')
     cases['bad supply'] = ([good, '--fs', FS, '--rpm', 1800, '--supply-hz', -50], '--supply-hz=-50')
-    cases['unknown type'] = ([tmp_path / 'x.txt'], None)
-    (tmp_path / 'x.txt').write_text('1\n2\n')
-    cases['unknown type'] = ([tmp_path / 'x.txt'], 'unknown file type')
+    (tmp_path / 'x.bin').write_bytes(bytes(range(256)) * 4)
+    cases['unknown type'] = ([tmp_path / 'x.bin'], 'unknown file type')
     return cases
 
 

@@ -6,13 +6,12 @@ the player treat it like a twin bag. Parsing is bearing_twin.io's (one reader pe
 project); this module adds the units, the speed and the bag. Everything is read and checked before the
 output file is created, so bad input leaves nothing behind.
 """
-import csv
 import math
 from pathlib import Path
 
 import numpy as np
 
-from bearing_twin.io.recordings import G_M_S2, load_signal
+from bearing_twin.io.recordings import G_M_S2, load_signal, read_text_table, recording_format
 from bearing_twin.analysis.plausibility import assess
 from bearing_twin.bags.twin_bag import absolute
 from bearing_twin.bags.writer import BagWriter
@@ -20,7 +19,7 @@ from bearing_twin.errors import UserError
 from bearing_twin.wire.messages import pointcloud_message
 from bearing_twin.wire.topics import TOPICS
 
-FORMATS = ('.mat', '.csv', '.wav')
+FORMATS = ('.mat', '.csv', '.wav')   # '.csv': every text table (recording_format)
 IMPORT_FIELDS = (('t_offset', np.float64), ('accel', np.float32))
 UNIT_FACTORS = {'g': G_M_S2, 'm/s^2': 1.0}
 DEFAULT_CHUNK_S = 0.1
@@ -37,19 +36,13 @@ def csv_units_from_name(column: str):
 
 
 def _csv_speed(path, column):
-    """The speed column of a CSV file, in rad/s (name ending _rpm: rpm; else rad/s)."""
-    with open(path, newline='', encoding='utf-8') as f:
-        rows = [r for r in csv.reader(f) if r and any(c.strip() for c in r)]
-    header = [c.strip() for c in rows[0]]
-    if column not in header:
-        raise UserError(f'{path}: no speed column {column!r} (columns: {", ".join(header)})')
-    i = header.index(column)
-    try:
-        v = np.array([float(r[i]) for r in rows[1:]])
-    except (ValueError, IndexError):
-        raise UserError(f'{path}: non-numeric or missing value in speed column {column!r}') from None
+    """The speed column of a text table, in rad/s (name ending _rpm: rpm; else rad/s)."""
+    header, table = read_text_table(path)
+    if not header or column not in header:
+        named = ', '.join(header or ['none named'])
+        raise UserError(f'{path}: no speed column {column!r} (columns: {named})')
     factor = 2 * math.pi / 60 if column.lower().endswith('rpm') else 1.0
-    return v * factor
+    return table[:, header.index(column)] * factor
 
 
 def _in_m_s2(path, ext, rec, units, scale, notes):
@@ -77,10 +70,10 @@ def load_measurement(path, channel=None, fs=None, rpm=None, units=None, scale=No
                      speed_column=None, notes=None):
     """(signal m/s^2, fs_hz, speed_rad_s per sample, description dict); raises UserError on bad input."""
     path = Path(path)
-    ext = path.suffix.lower()
+    ext = recording_format(path) if path.is_file() else path.suffix.lower()
     if ext not in FORMATS:
         raise UserError(f'{path}: cannot import {ext or "a file without extension"!r}; expected one of '
-                        + ', '.join(FORMATS))
+                        + ', '.join(FORMATS) + ' or another text table')
     if units is not None and ext != '.csv':
         raise UserError('--units applies to CSV files only '
                         '(.mat is in g by CWRU convention, WAV uses --scale)')

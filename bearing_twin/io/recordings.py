@@ -1,5 +1,5 @@
-"""Reading a vibration recording from a file: .mat (CWRU's variables, other rigs' structs), CSV, WAV, .npz
-from `bearing-twin simulate`, .mcap.
+"""Reading a vibration recording from a file: .mat (CWRU's variables, other rigs' structs), CSV and other
+text tables, WAV, .npz from `bearing-twin simulate`, .mcap.
 
 Every loader returns a :class:`Recording` with the acceleration in m/s^2, the sampling rate, the shaft
 frequency where the file carries one, and where it came from. Bad input raises UserError with one line.
@@ -23,6 +23,10 @@ CWRU_RATES_HZ = (12000.0, 48000.0)  # the only rates the CWRU Bearing Data Cente
 NPZ_DEFAULT_CHANNEL = 'accel_y'
 # a scalar of one of these names beside a .mat channel is its sampling rate (MFPT: bearing.sr)
 MAT_RATE_NAMES = ('sr', 'fs', 'fs_hz', 'sample_rate', 'sampling_rate', 'samplerate')
+FORMATS = ('.mat', '.csv', '.wav', '.npz', '.mcap')
+TEXT_EXTENSIONS = ('.tsv', '.txt', '.dat')   # read as a text table, as .csv is
+# the first bytes of each binary format: MATLAB v5 header text, RIFF, zip (numpy.savez), MCAP magic
+MAGIC_BYTES = ((b'MATLAB', '.mat'), (b'RIFF', '.wav'), (b'PK\x03\x04', '.npz'), (b'\x89MCAP', '.mcap'))
 MAX_MAT_DEPTH = 8   # struct nesting read (MATLAB writers nest a few levels; a damaged file is cut off)
 
 
@@ -49,12 +53,9 @@ def load_signal(path, channel=None, fs=None, rpm=None, recover=False) -> Recordi
         raise UserError(f'--fs {fs}: must be a positive sampling rate in Hz')
     if rpm is not None and (not np.isfinite(rpm) or rpm <= 0):
         raise UserError(f'--rpm {rpm}: must be a positive shaft speed in rpm')
-    ext = path.suffix.lower()
+    ext = recording_format(path)
     readers = {'.mat': _read_mat, '.csv': _read_csv, '.wav': _read_wav, '.npz': _read_npz,
                '.mcap': _read_mcap}
-    if ext not in readers:
-        raise UserError(f'{path}: unknown file type {ext or "(none)"!r}; expected one of '
-                        + ', '.join(readers))
     if recover and ext != '.mcap':
         raise UserError(f'{path}: --recover applies to .mcap bags only')
     rec = readers[ext](path, channel, fs, None if rpm is None else float(rpm) / 60.0, **(
@@ -67,6 +68,41 @@ def load_signal(path, channel=None, fs=None, rpm=None, recover=False) -> Recordi
     rec.signal = sig
     rec.source.update(file=str(path), fs_hz=float(rec.fs_hz), duration_s=sig.size / float(rec.fs_hz))
     return rec
+
+
+def recording_format(path) -> str:
+    """The reader a file takes, named by its extension ('.csv' for every text table): the file's own
+    extension where it is one of FORMATS or TEXT_EXTENSIONS, else what its first bytes are (the IMS
+    bearing data names its files by date and time, '2004.02.12.10.32.39', so a suffix is no type).
+    Raises UserError where it is none of them."""
+    path = Path(path)
+    ext = path.suffix.lower()
+    if ext in FORMATS:
+        return ext
+    if ext in TEXT_EXTENSIONS:
+        return '.csv'
+    try:
+        with open(path, 'rb') as f:
+            head = f.read(4096)
+    except OSError as exc:
+        raise UserError(f'{path}: cannot read ({exc.strerror})') from None
+    for magic, fmt in MAGIC_BYTES:
+        if head.startswith(magic):
+            return fmt
+    if head and _is_text(head):
+        return '.csv'
+    raise UserError(f'{path}: unknown file type: neither its extension ({ext or "none"}) nor its first '
+                    'bytes are those of ' + ', '.join(FORMATS + TEXT_EXTENSIONS) + ' (a text table)')
+
+
+def _is_text(head):
+    try:
+        text = head.decode('utf-8')
+    except UnicodeDecodeError as exc:   # a multi-byte character cut at the end of the head is text
+        if exc.start < len(head) - 3:
+            return False
+        text = head[:exc.start].decode('utf-8')
+    return all(c.isprintable() or c in '\t\r\n' for c in text)
 
 
 def _read_mat(path, channel, fs, shaft_hz):
@@ -206,15 +242,29 @@ def infer_cwru_rate(sig, shaft_hz, candidates=CWRU_RATES_HZ, min_sum_db=20.0):
     return None
 
 
-def _read_csv(path, channel, fs, shaft_hz):
+def read_text_table(path):
+    """(column names or None, rows x columns float array) of a text table: comma-separated (CSV), or
+    separated by semicolons (decimal commas then read as points, as European spreadsheets write
+    them), tabs or blanks (the IMS bearing data's files, numpy.savetxt's default); a header line
+    optional. The separator is the first line's. Raises UserError with one line."""
     try:
         with open(path, newline='', encoding='utf-8') as f:
-            rows = list(csv.reader(f))
-    except (UnicodeDecodeError, csv.Error) as exc:   # csv.Error: a NUL byte, a field over 128 KiB
-        raise UserError(f'{path}: not a text CSV file ({type(exc).__name__})') from None
-    rows = [r for r in rows if r and any(c.strip() for c in r)]
-    if not rows:
-        raise UserError(f'{path}: empty CSV file')
+            lines = [ln for ln in f.read().splitlines() if ln.strip()]
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise UserError(f'{path}: not a text table ({type(exc).__name__})') from None
+    if not lines:
+        raise UserError(f'{path}: empty CSV or text table')
+    first = lines[0]
+    delimiter = next((d for d in (';', ',', '\t') if d in first), None)
+    try:
+        if delimiter is None:
+            rows = [ln.split() for ln in lines]
+        else:
+            rows = [r for r in csv.reader(lines, delimiter=delimiter) if any(c.strip() for c in r)]
+    except csv.Error as exc:   # a NUL byte, a field over 128 KiB
+        raise UserError(f'{path}: not a text table (csv.Error: {exc})') from None
+    if delimiter == ';':
+        rows = [[c.replace(',', '.') for c in r] for r in rows]
     header = None
     try:
         [float(c) for c in rows[0]]
@@ -227,6 +277,13 @@ def _read_csv(path, channel, fs, shaft_hz):
         raise UserError(f'{path}: non-numeric value in the data rows') from None
     if table.ndim != 2 or table.shape[0] == 0:
         raise UserError(f'{path}: rows of unequal length or no data rows')
+    if header is not None and len(header) != table.shape[1]:
+        raise UserError(f'{path}: the header names {len(header)} columns, the rows hold {table.shape[1]}')
+    return header, table
+
+
+def _read_csv(path, channel, fs, shaft_hz):
+    header, table = read_text_table(path)
     names = header or [f'col{i}' for i in range(table.shape[1])]
     time_col = next((i for i, h in enumerate(names) if h.lower() in ('t', 't_s', 'time', 'time_s')), None)
     if fs is None and time_col is not None and table.shape[0] > 2:
@@ -237,18 +294,27 @@ def _read_csv(path, channel, fs, shaft_hz):
         raise UserError(f'{path}: unknown sampling rate (no evenly spaced time column t/time_s); give --fs')
     data_cols = [i for i in range(table.shape[1]) if i != time_col]
     if channel is not None:
-        if channel not in names:
-            raise UserError(f'{path}: no column {channel!r} (columns: {", ".join(names)})')
-        col = names.index(channel)
+        col = _column(path, str(channel), names)
     else:
         pref = [i for i in data_cols if names[i].lower().startswith('accel')]
         if len(pref) == 0 and len(data_cols) == 1:
             pref = data_cols
         if not pref:
             raise UserError(f'{path}: no usable channel (columns: {", ".join(names)}); '
-                            'choose one with --channel')
+                            'choose one with --channel (a name or a column index from 0)')
         col = pref[-1] if 'accel_y' not in names else names.index('accel_y')
     return Recording(table[:, col], float(fs), shaft_hz, {'channel': names[col]})
+
+
+def _column(path, channel, names):
+    """The index of the column a --channel names: by its name, else by its index from 0 (a table
+    without a header has no names but col0, col1, ...)."""
+    if channel in names:
+        return names.index(channel)
+    if channel.isdigit() and int(channel) < len(names):
+        return int(channel)
+    raise UserError(f'{path}: no column {channel!r} (columns: {", ".join(names)}; '
+                    f'or an index 0..{len(names) - 1})')
 
 
 def _read_wav(path, channel, fs, shaft_hz):
