@@ -152,6 +152,8 @@ def test_label_names_of_catalogs_and_command_lines_are_one_table():
     catalog's fault column and calibrate's --fault."""
     from bearing_twin.analysis.evaluation import label_of
     from bearing_twin.calibration.fit import parse_fault
-    assert [label_of(v) for v in ('Normal', 'OR', ' inner ', 'ball', 'rolling_element', 'crack')] == \
-        ['healthy', 'outer_race', 'inner_race', 'rolling_element', 'rolling_element', None]
+    assert [label_of(v) for v in ('Normal', 'OR', ' inner ', 'ball', 'rolling_element', 'crack', 'Outer Race',
+                                  'inner-race', 'Baseline', 'roller')] == \
+        ['healthy', 'outer_race', 'inner_race', 'rolling_element', 'rolling_element', None, 'outer_race',
+         'inner_race', 'healthy', 'rolling_element']
     assert parse_fault('IR')[0] == 'inner_race' and parse_fault('Outer@6:00') == ('outer_race', 270.0)

@@ -19,9 +19,11 @@ from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_ge
 
 LABELS = ('healthy', 'outer_race', 'inner_race', 'rolling_element')
 # the names a catalog or a command line may give a label: the verdicts, CWRU's catalog words, short forms
-LABEL_NAMES = {**{label: label for label in LABELS}, 'normal': 'healthy', 'outer': 'outer_race',
-               'or': 'outer_race', 'inner': 'inner_race', 'ir': 'inner_race', 'ball': 'rolling_element',
-               'b': 'rolling_element'}
+# the verdict names, CWRU's catalog words (normal, inner, outer, ball), the MFPT data's 'baseline',
+# roller bearings' 'roller', and short forms; read in any case, a blank or hyphen as an underscore
+LABEL_NAMES = {**{label: label for label in LABELS}, 'normal': 'healthy', 'baseline': 'healthy',
+               'outer': 'outer_race', 'or': 'outer_race', 'inner': 'inner_race', 'ir': 'inner_race',
+               'ball': 'rolling_element', 'roller': 'rolling_element', 'b': 'rolling_element'}
 CONFIDENT = 0.5
 
 
@@ -103,8 +105,8 @@ def evaluate(records, settings=DetectorSettings()):
 
 
 def label_of(value):
-    """The label a name stands for (LABEL_NAMES, any case), or None."""
-    return LABEL_NAMES.get(str(value).strip().lower())
+    """The label a name stands for (LABEL_NAMES, any case, 'outer race' as 'outer_race'), or None."""
+    return LABEL_NAMES.get('_'.join(str(value).strip().lower().replace('-', ' ').split()))
 
 
 def _label(value, where):
