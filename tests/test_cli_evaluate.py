@@ -157,3 +157,25 @@ def test_label_names_of_catalogs_and_command_lines_are_one_table():
         ['healthy', 'outer_race', 'inner_race', 'rolling_element', 'rolling_element', None, 'outer_race',
          'inner_race', 'healthy', 'rolling_element']
     assert parse_fault('IR')[0] == 'inner_race' and parse_fault('Outer@6:00') == ('outer_race', 270.0)
+
+
+def test_a_spreadsheet_catalog_without_rates_takes_each_files_own(tmp_path):
+    """A catalog as a spreadsheet saves it (a byte-order mark, blanks around the names and values) with
+    no fs_hz column: each file's stated rate is used (an .npz's sample_rate_hz, a WAV header, a text
+    table's time column); the records, in three formats, read as the same signal."""
+    from scipy.io import wavfile
+    from bearing_twin.analysis.evaluation import catalog_records
+    fs = 20000.0
+    s = impulse_train_signal(fs, 1.0, bearing_by_designation('6203'), 29.0, 'outer_race', seed=0).signal
+    x = np.float32(s / np.abs(s).max())
+    np.savez(tmp_path / 'a.npz', accel_y=x.astype(float), sample_rate_hz=np.array(fs))
+    wavfile.write(tmp_path / 'b.wav', int(fs), x)
+    np.savetxt(tmp_path / 'c.txt', np.column_stack([np.arange(x.size) / fs, x]), fmt='%.9g',
+               header='t\taccel', comments='', delimiter='\t')
+    (tmp_path / 'catalog.csv').write_text('\ufefffile , fault , rpm\n a.npz , Outer Race , 1740\n'
+                                          'b.wav,OR,1740\nc.txt,outer_race,1740\n', encoding='utf-8')
+    recs = list(catalog_records(tmp_path, bearing='6203'))
+    assert [(r[0], r[5]) for r in recs] == [(f, 'outer_race') for f in ('a.npz', 'b.wav', 'c.txt')]
+    assert [r[2] for r in recs] == pytest.approx([fs] * 3, rel=1e-12)
+    for r in recs[1:]:
+        np.testing.assert_allclose(r[1], recs[0][1], atol=1e-6)

@@ -120,9 +120,9 @@ def _label(value, where):
 def catalog_records(directory, window_s=1.0, channel=None, bearing=None, geometry=None):
     """(name, signal, fs, shaft_hz, geometry, label) of every record of directory's catalog.csv.
 
-    Columns: file, fault (normal/inner/outer/ball or the verdict names), fs_hz, rpm or rpm_nominal,
-    and optionally channel, bearing (designation in msg_config/params/bearings.yaml) and geometry
-    ('n,d,D,alpha': elements, element and pitch diameter in mm, contact angle in degrees, for a bearing
+    Columns: file, fault (LABEL_NAMES), fs_hz (where empty or absent: the rate the file states),
+    rpm or rpm_nominal, and optionally channel, bearing (designation in
+    msg_config/params/bearings.yaml) and geometry ('n,d,D,alpha': elements, element and pitch diameter in mm, contact angle in degrees, for a bearing
     not in that table); channel, bearing and geometry (a BearingGeometry) given here override the
     catalog's, a geometry any bearing. The speed is the catalog's rpm where given, else the
     file's own speed signal, else rpm_nominal. Healthy records are cut into window_s windows, each one
@@ -133,11 +133,15 @@ def catalog_records(directory, window_s=1.0, channel=None, bearing=None, geometr
     if not cat.is_file():
         raise UserError(f'{directory}: no catalog.csv (columns file, fault, fs_hz, rpm or rpm_nominal, '
                         'channel, bearing)')
-    with open(cat, newline='', encoding='utf-8') as f:
-        rows = list(csv.DictReader(f))
+    try:    # utf-8-sig: a spreadsheet's CSV starts with a byte-order mark
+        with open(cat, newline='', encoding='utf-8-sig') as f:
+            rows = [{(k or '').strip(): (v or '').strip() for k, v in r.items() if isinstance(v, str)}
+                    for r in csv.DictReader(f)]
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise UserError(f'{cat}: not a text CSV file ({type(exc).__name__})') from None
     if not rows:
         raise UserError(f'{cat}: no records (a header line and no rows)')
-    for col in ('file', 'fault', 'fs_hz'):
+    for col in ('file', 'fault'):
         if col not in rows[0]:
             raise UserError(f'{cat}: no column {col!r}')
     geometries = {}
@@ -148,7 +152,7 @@ def catalog_records(directory, window_s=1.0, channel=None, bearing=None, geometr
         if name not in geometries:
             geometries[name] = geometry or (parse_geometry(name) if ',' in name else
                                             bearing_by_designation(name))
-        fs = _positive(row['fs_hz'], 'fs_hz', where)
+        fs = _positive(row['fs_hz'], 'fs_hz', where) if row.get('fs_hz') else None
         rpm = _positive(row['rpm'], 'rpm', where) if row.get('rpm') else None
         rec = load_signal(directory / row['file'], channel=channel or row.get('channel') or None,
                           fs=fs, rpm=rpm)
