@@ -123,10 +123,11 @@ def catalog_records(directory, window_s=1.0, channel=None, bearing=None, geometr
     Columns: file, fault (LABEL_NAMES), fs_hz (where empty or absent: the rate the file states),
     rpm or rpm_nominal, and optionally channel, bearing (designation in
     msg_config/params/bearings.yaml) and geometry ('n,d,D,alpha': elements, element and pitch
-    diameter in mm, contact angle in degrees, for a bearing not in that table); channel, bearing and geometry (a BearingGeometry) given here override the
-    catalog's, a geometry any bearing. The speed is the catalog's rpm where given, else the
-    file's own speed signal, else rpm_nominal. Healthy records are cut into window_s windows, each one
-    record (a monitoring system judges windows, and a false alarm is one window called faulty).
+    diameter in mm, contact angle in degrees, for a bearing not in that table); channel, bearing and
+    geometry (a BearingGeometry) given here override the catalog's, a geometry any bearing. The speed
+    is the catalog's rpm where given, else the file's own speed signal, else rpm_nominal. Healthy
+    records are cut into window_s windows, each one record (a monitoring system judges windows, and a
+    false alarm is one window called faulty).
     """
     directory = Path(directory)
     cat = directory / 'catalog.csv'
