@@ -64,22 +64,25 @@ def test_csv_with_time_column(tmp_path, capsys, outer):
 
 def test_text_tables_of_other_separators_read_as_csv_does(tmp_path, capsys, outer):
     """Tab-separated columns without a header under a name that is no extension (the IMS bearing
-    data's layout, '2004.02.12.10.32.39'), blank-separated .txt, semicolons with decimal commas: the
-    same samples as a CSV, so the same verdict; a headerless table's column is chosen by its index."""
+    data's layout, '2004.02.12.10.32.39'), blank-separated .txt, semicolons with decimal commas and a
+    byte-order mark (its rate from the time column): the same samples as a CSV, so the same verdict; a
+    headerless table's column is chosen by its index."""
     x = np.round(outer.signal, 6)
     noise = np.random.default_rng(3).normal(size=x.size)
     np.savetxt(tmp_path / 'rec.csv', x[:, None], fmt='%.6f', header='accel_y', comments='')
     np.savetxt(tmp_path / '2004.02.12.10.32.39', np.column_stack([noise, x]), fmt='%.6f', delimiter='\t')
     np.savetxt(tmp_path / 'rec.txt', np.column_stack([noise, x]), fmt='%.6f')
-    (tmp_path / 'rec_de.csv').write_text('zeit;accel_g\n' + '\n'.join(
-        f'{i / FS:.6f};{v:.6f}'.replace('.', ',') for i, v in enumerate(x)))
+    (tmp_path / 'rec_de.csv').write_text('time_s;accel_g\n' + '\n'.join(
+        f'{i / FS:.9f};{v:.6f}'.replace('.', ',') for i, v in enumerate(x)), encoding='utf-8-sig')
     ref = _json(capsys, tmp_path / 'rec.csv', '--fs', FS, '--rpm', SHAFT * 60)
     assert ref['verdict'] == 'outer_race'
-    for name, extra in (('2004.02.12.10.32.39', ['--channel', '1']), ('rec.txt', ['--channel', '1']),
-                        ('rec_de.csv', [])):
-        d = _json(capsys, tmp_path / name, '--fs', FS, '--rpm', SHAFT * 60, *extra)
+    for name in ('2004.02.12.10.32.39', 'rec.txt'):
+        d = _json(capsys, tmp_path / name, '--fs', FS, '--rpm', SHAFT * 60, '--channel', '1')
         assert {k: v for k, v in d.items() if k != 'source'} == \
             {k: v for k, v in ref.items() if k != 'source'}, name
+    d = _json(capsys, tmp_path / 'rec_de.csv', '--rpm', SHAFT * 60)
+    assert d['source']['fs_hz'] == pytest.approx(FS, rel=1e-9) and d['source']['channel'] == 'accel_g'
+    assert d['verdict'] == ref['verdict'] and d['confidence'] == pytest.approx(ref['confidence'], abs=1e-3)
     rc, _, err = _run(capsys, tmp_path / 'rec.txt', '--fs', FS, '--rpm', SHAFT * 60)
     assert rc == 2 and 'column index' in err and len(err.strip().splitlines()) == 1
 

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bearing_twin.io.recordings import G_M_S2, load_signal, read_text_table, recording_format
+from bearing_twin.io.recordings import G_M_S2, load_signal, recording_format
+from bearing_twin.io.text_table import read_text_table
 from bearing_twin.analysis.plausibility import assess
 from bearing_twin.bags.twin_bag import absolute
 from bearing_twin.bags.writer import BagWriter
