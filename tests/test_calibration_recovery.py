@@ -45,6 +45,27 @@ def test_path_recovered_from_the_twins_own_output(ring):
     assert fit.residual_db < 1.5
 
 
+def test_the_fits_per_mode_caches_give_the_uncached_results_bit_for_bit():
+    """A fit evaluates paths that differ in one mode at a time; the per-mode caches it keeps (response
+    on the bins, output on the kurtosis excerpt) give exactly what evaluating every mode anew gives,
+    also once old entries have been dropped from a small cache."""
+    from bearing_twin.calibration.path import modes_output
+    from bearing_twin.model.transmission import ModeCache
+    rng = np.random.default_rng(0)
+    f = np.linspace(100.0, 4800.0, 900)
+    z = np.exp(-2j * math.pi * f / FS)
+    x = rng.normal(size=3000)
+    responses, outputs = ModeCache(size=4), ModeCache(size=4)
+    modes = [Mode(2600.0, 0.04, 300.0), Mode(3700.0, 0.06, 150.0), Mode(900.0, 0.1, 20.0)]
+    for step in range(12):
+        i = step % 3
+        m = modes[i]
+        modes[i] = Mode(m.frequency_hz * (1 + 1e-4 * (step % 2)), m.damping_ratio, m.gain * 1.01)
+        path = PathParams(direct_gain=2.0 + step, modes=tuple(modes))
+        assert np.array_equal(path_response(path, f, FS, z, responses), path_response(path, f, FS, z))
+        assert np.array_equal(modes_output(path, x, FS, outputs), modes_output(path, x, FS))
+
+
 def test_a_resonance_sharper_than_the_damping_bound_is_kept_at_the_bound(ring):
     """A housing mode of 0.4 % damping (below the fit's 1 % bound): the mode is kept, at the bound and
     within 2 % of its frequency, and reported; dropping it would leave the resonance unfitted."""

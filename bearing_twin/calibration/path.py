@@ -26,7 +26,7 @@ from scipy.optimize import least_squares
 from scipy.signal import lfilter
 
 from bearing_twin.errors import UserError
-from bearing_twin.model.transmission import Mode, PathParams, mode_filter, path_response
+from bearing_twin.model.transmission import Mode, ModeCache, PathParams, mode_filter, path_response
 
 FIT_LOWEST_HZ = 100.0
 FIT_TOP_FRACTION = 0.4
@@ -78,6 +78,9 @@ class _Problem:
         self.lo, self.hi = lo, hi
         self.kurt = None
         self.z = np.exp(-2j * math.pi * self.f / fs_hz)
+        # each mode's response on the bins and output on the excerpt, by (frequency, damping): the
+        # solver's finite differences change one parameter at a time
+        self.responses, self.outputs = ModeCache(), ModeCache()
 
     def mean(self, v):
         return np.bincount(self.bins, v, self.nb) / self.counts
@@ -87,7 +90,7 @@ class _Problem:
         background's part by the moments of a sum of independent signals."""
         if self.kurt is None:
             return np.zeros(0)
-        k = kurtosis_with_background(modes_output(path, self.excerpt, self.fs), self.bg_var)
+        k = kurtosis_with_background(modes_output(path, self.excerpt, self.fs, self.outputs), self.bg_var)
         return np.array([self.kurt_weight * math.log(k / self.kurt) / math.log(1 + KURTOSIS_TOLERANCE)])
 
     def residual(self, theta):
@@ -95,16 +98,22 @@ class _Problem:
         return np.concatenate([self.model_db(path) - self.target, self.kurtosis_residual(path)])
 
     def model_db(self, path):
-        h2 = np.abs(path_response(path, self.f, self.fs, self.z)) ** 2
+        h2 = np.abs(path_response(path, self.f, self.fs, self.z, self.responses)) ** 2
         return 10 * np.log10(self.mean(h2 * self.pt + self.pb) + 1e-30)
 
 
-def modes_output(path, x, fs_hz):
-    """x through the path's flat part and modes (not its equaliser)."""
+def modes_output(path, x, fs_hz, outputs=None):
+    """x through the path's flat part and modes (not its equaliser); outputs: a ModeCache of each
+    mode's unit-gain output for this x, kept by the caller between calls."""
     y = path.direct_gain * x
     for m in path.modes:
-        b, a = mode_filter(m, fs_hz)
-        y = y + m.gain * lfilter(b, a, x)
+        key = (m.frequency_hz, m.damping_ratio)
+        out = None if outputs is None else outputs.get(key)
+        if out is None:
+            out = lfilter(*mode_filter(m, fs_hz), x)
+            if outputs is not None:
+                outputs[key] = out
+        y = y + m.gain * out
     return y
 
 

@@ -21,7 +21,9 @@ by counter-based hashing of (seed, band, sample index), so the output does not d
 
 Without these sections the twin's output is what the sensor section alone makes of the ring.
 """
+from collections import OrderedDict
 from dataclasses import dataclass
+import functools
 import math
 
 import numpy as np
@@ -177,18 +179,47 @@ def biquad_response(b, a, z, z2):
     return (b[0] + b[1] * z + b[2] * z2) / (a[0] + a[1] * z + a[2] * z2)
 
 
-def path_response(path, freq_hz, fs_hz, z=None):
+def path_response(path, freq_hz, fs_hz, z=None, mode_responses=None):
     """Complex H at freq_hz (what the twin's filtering does, not an analog approximation); z, where
-    given, is exp(-2j pi f / fs) at those frequencies (precomputed by a caller evaluating it often)."""
+    given, is exp(-2j pi f / fs) at those frequencies (precomputed by a caller evaluating it often).
+    mode_responses: a cache (a dict or ModeCache) the caller keeps between calls with the same z, of
+    each mode's unit-gain response by (frequency, damping): a fit evaluates paths that differ in one
+    mode at a time."""
     if z is None:
         z = np.exp(-2j * math.pi * np.asarray(freq_hz, float) / fs_hz)
     z2 = z * z
     h = np.full(z.shape, path.direct_gain, dtype=complex)
     for m in path.modes:
-        h += m.gain * biquad_response(*mode_filter(m, fs_hz), z, z2)
+        key = (m.frequency_hz, m.damping_ratio)
+        r = None if mode_responses is None else mode_responses.get(key)
+        if r is None:
+            r = biquad_response(*mode_filter(m, fs_hz), z, z2)
+            if mode_responses is not None:
+                mode_responses[key] = r
+        h += m.gain * r
     for c, g in zip(path.equalizer_centres_hz, path.equalizer_gains_db):
         h *= biquad_response(*peaking_filter(c, g, fs_hz), z, z2)
     return h
+
+
+class ModeCache:
+    """The most recent `size` of a per-mode quantity by (frequency, damping): what path_response and a
+    fit's time-domain model reuse between evaluations that change one mode at a time."""
+
+    def __init__(self, size=64):
+        self.size = size
+        self._d = OrderedDict()
+
+    def get(self, key):
+        v = self._d.get(key)
+        if v is not None:
+            self._d.move_to_end(key)
+        return v
+
+    def __setitem__(self, key, value):
+        self._d[key] = value
+        if len(self._d) > self.size:
+            self._d.popitem(last=False)
 
 
 def band_filter(centre_hz, fs_hz):
@@ -208,11 +239,18 @@ def band_power_gain(sos, n=65536):
     return float(np.mean(np.abs(sosfreqz(sos, worN=n)[1]) ** 2))
 
 
+@functools.lru_cache(maxsize=1024)
+def band_unit_gain(centre_hz, fs_hz):
+    """band_power_gain of the band at centre_hz, computed once per band and rate (a calibration builds
+    the same background for every candidate it simulates)."""
+    return band_power_gain(band_filter(centre_hz, fs_hz))
+
+
 def band_psd_shape(centre_hz, freq_hz, fs_hz):
     """One-sided PSD ((m/s^2)^2/Hz) of one background band of unit RMS, at freq_hz."""
     sos = band_filter(centre_hz, fs_hz)
     h2 = np.abs(sosfreqz(sos, worN=np.asarray(freq_hz, float), fs=fs_hz)[1]) ** 2
-    return h2 / band_power_gain(sos) * 2.0 / fs_hz
+    return h2 / band_unit_gain(centre_hz, fs_hz) * 2.0 / fs_hz
 
 
 def gaussian(seed, stream, idx):
@@ -249,8 +287,7 @@ class SensorPath:
         bands = []
         if background:
             for c, rms in zip(background.band_centres_hz, background.band_rms_m_s2):
-                sos = band_filter(c, fs_hz)
-                bands.append((rms / math.sqrt(band_power_gain(sos)), sos))
+                bands.append((rms / math.sqrt(band_unit_gain(c, fs_hz)), band_filter(c, fs_hz)))
         self._bands = bands
         self._band_zi = [[np.zeros((s.shape[0], 2)), np.zeros((s.shape[0], 2))] for _, s in bands]
         self._shaft_angle = 0.0
