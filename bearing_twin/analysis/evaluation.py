@@ -18,9 +18,9 @@ from bearing_twin.io.recordings import load_signal
 from bearing_twin.model.bearing_geometry import bearing_by_designation, parse_geometry
 
 LABELS = ('healthy', 'outer_race', 'inner_race', 'rolling_element')
-# the names a catalog or a command line may give a label: the verdicts, CWRU's catalog words, short forms
-# the verdict names, CWRU's catalog words (normal, inner, outer, ball), the MFPT data's 'baseline',
-# roller bearings' 'roller', and short forms; read in any case, a blank or hyphen as an underscore
+# the names a catalog or a command line may give a label: the verdicts, CWRU's catalog words (normal,
+# inner, outer, ball), the MFPT data's 'baseline', roller bearings' 'roller', short forms; read in any
+# case, a blank or hyphen as an underscore
 LABEL_NAMES = {**{label: label for label in LABELS}, 'normal': 'healthy', 'baseline': 'healthy',
                'outer': 'outer_race', 'or': 'outer_race', 'inner': 'inner_race', 'ir': 'inner_race',
                'ball': 'rolling_element', 'roller': 'rolling_element', 'b': 'rolling_element'}
@@ -136,8 +136,9 @@ def catalog_records(directory, window_s=1.0, channel=None, bearing=None, geometr
                         'channel, bearing)')
     try:    # utf-8-sig: a spreadsheet's CSV starts with a byte-order mark
         with open(cat, newline='', encoding='utf-8-sig') as f:
-            rows = [{(k or '').strip(): (v or '').strip() for k, v in r.items() if isinstance(v, str)}
-                    for r in csv.DictReader(f)]
+            # a short row's missing cells read as empty, a long row's extra cells (key None) are dropped
+            rows = [{k.strip(): v.strip() if isinstance(v, str) else ''
+                     for k, v in r.items() if k is not None} for r in csv.DictReader(f)]
     except (UnicodeDecodeError, csv.Error) as exc:
         raise UserError(f'{cat}: not a text CSV file ({type(exc).__name__})') from None
     if not rows:
