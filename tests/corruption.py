@@ -99,6 +99,18 @@ def csv_bytes(x) -> bytes:
     return ('t,accel_g\n' + ''.join(f'{a:.9f},{b:.6g}\n' for a, b in zip(t, x))).encode()
 
 
+def semicolon_csv_bytes(x) -> bytes:
+    """As a European spreadsheet saves it: byte-order mark, semicolons, decimal commas."""
+    t = np.arange(x.size) / FS
+    text = 't;accel_g\n' + ''.join(f'{a:.9f};{b:.6g}\n'.replace('.', ',') for a, b in zip(t, x))
+    return text.encode('utf-8-sig')
+
+
+def tab_table_bytes(x) -> bytes:
+    """As the IMS bearing data stores it: no header, tab-separated columns (the signal second)."""
+    return ''.join(f'{-a:.6g}\t{a:.6g}\n' for a in x).encode()
+
+
 def wav_bytes(x) -> bytes:
     f = io.BytesIO()
     with wave.open(f, 'wb') as w:

@@ -109,8 +109,11 @@ def test_hostile_sizes_are_refused_before_allocation(bag, tmp_path):
     assert grown_mib < 300, f'peak memory grew by {grown_mib:.0f} MiB'
 
 
+TEXT = ('.csv', '.39')   # '.39': a file named by date and time, as the IMS data's, typed by its content
+
+
 def _format_cases(ext, make, extra, checked, tmp_path):
-    x = C.signal(4000 if ext == '.csv' else 12000)     # text parsing is the slow part
+    x = C.signal(4000 if ext in TEXT else 12000)     # text parsing is the slow part
     clean = make(x)
     clean_path = tmp_path / ('clean' + ext)
     clean_path.write_bytes(clean)
@@ -146,6 +149,8 @@ def _format_cases(ext, make, extra, checked, tmp_path):
     ('.mat', C.mat_bytes, {'fs': C.FS}, False),
     ('.mat', C.mat_struct_bytes, {'channel': 'vibration_1', 'fs': C.FS, 'rpm': C.RPM}, False),
     ('.csv', C.csv_bytes, {'rpm': C.RPM}, False),
+    ('.csv', C.semicolon_csv_bytes, {'rpm': C.RPM}, False),
+    ('.39', C.tab_table_bytes, {'channel': '1', 'fs': C.FS, 'rpm': C.RPM}, False),
     ('.wav', C.wav_bytes, {'rpm': C.RPM}, False),
     ('.wav', C.wav_float_bytes, {'rpm': C.RPM}, False),
     ('.npz', C.npz_bytes, {}, True),
