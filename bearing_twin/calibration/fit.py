@@ -535,7 +535,7 @@ def _fit_fault(rec, healthy, h_sig, bg, bearing, geometry, fault_spec, settings,
             refined = math.exp(opt.x)
             finalists[(sc, refined)] = score(shape, slip, refined, sc, target)[0][0]
     scatter, length = _inside_the_bounds(finalists, lo, hi)
-    if length <= lo * 1.05 or length >= hi / 1.05:
+    if _at_bound(length, lo, hi):
         raise UserError(f'{_name(rec.file)}: the {loc} spall size hit its bound ({length * 1e3:.3f} mm; '
                         f'allowed {lo * 1e3:g}-{hi * 1e3:.3g} mm): '
                         'the record does not look like such a spall '
@@ -570,11 +570,15 @@ def _inside_the_bounds(finalists, lo, hi):
     length sits at a size bound and a length inside them scores within 1 (one target tolerance: the
     record does not tell them apart), the inside one: a spall at the bound is no more likely, and
     the bound is where the twin stops being a spall of this bearing."""
-    def at_bound(length):
-        return length <= lo * 1.05 or length >= hi / 1.05
     best = min(finalists, key=finalists.get)
-    inside = {k: v for k, v in finalists.items() if not at_bound(k[1]) and v <= finalists[best] + 1.0}
-    return min(inside, key=inside.get) if at_bound(best[1]) and inside else best
+    inside = {k: v for k, v in finalists.items()
+              if not _at_bound(k[1], lo, hi) and v <= finalists[best] + 1.0}
+    return min(inside, key=inside.get) if _at_bound(best[1], lo, hi) and inside else best
+
+
+def _at_bound(length, lo, hi):
+    """Whether a spall length lies within 5 % of a size bound."""
+    return length <= lo * 1.05 or length >= hi / 1.05
 
 
 def _shapes_not_told_apart(results, shape):
