@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
+from bearing_twin.analysis.shaft_speed import refine_shaft_speed
 from bearing_twin.analysis.synthetic import impulse_train_signal
 from bearing_twin.model.bearing_geometry import bearing_by_designation
 
@@ -55,6 +56,44 @@ def test_another_machines_comb_is_refused_by_the_envelope():
     sp = d.details['speed']
     assert sp['spectrum_comb_hz'] == pytest.approx(other, rel=2e-4)
     assert not sp['refined'] and d.shaft_hz == SHAFT and d.verdict == 'inner_race'
+
+
+def _envelope(lines, df=0.125, top=1000.0, seed=0):
+    """An envelope spectrum: a Rayleigh floor (the amplitude of noise) and lines (Hz, times its median)."""
+    rng = np.random.default_rng(seed)
+    f = np.arange(0.0, top, df)
+    a = rng.rayleigh(1.0, f.size)
+    for hz, height in lines:
+        a[int(round(hz / df))] = height * np.sqrt(2 * np.log(2))
+    return f, a
+
+
+def _refine(envelope, given):
+    x = _outer(SHAFT_COMB).signal
+    return refine_shaft_speed(x, FS, given, envelope, 0.03, 0.5)
+
+
+GIVEN = SHAFT * 0.985   # a nominal speed 1.5 % low: the spectrum's shaft comb is at SHAFT
+
+
+def test_the_envelope_outvotes_the_spectrum_with_a_shaft_comb_on_the_given_speed():
+    """The envelope's strongest comb has the 1x, 2x and 3x of a shaft at the given speed, a weaker one
+    sits at the spectrum's: two readings of three put the shaft at the given speed."""
+    env = _envelope([(k * GIVEN, 4.0) for k in (1, 2, 3, 4)] + [(k * SHAFT, 4.0) for k in (1, 2, 3)])
+    sp = _refine(env, GIVEN)
+    assert sp.spectrum_hz == pytest.approx(SHAFT, rel=2e-4)
+    assert sp.envelope_hz == pytest.approx(GIVEN, rel=2e-3) and not sp.refined and sp.used_hz == GIVEN
+
+
+def test_one_fault_line_on_the_given_speed_does_not_outvote_the_shaft_comb():
+    """The envelope's strongest comb at the given speed is a fundamental and one strong line on its 7th
+    harmonic (a fault line: fan-end IR014_1 given as 1750 rpm, 1.4 % low, had such a comb, and was
+    called outer race at 0.998): not a shaft's comb, so the spectrum's shaft comb, which the envelope
+    supports at half that score, gives the speed."""
+    env = _envelope([(GIVEN, 4.0), (7 * GIVEN, 32.0)] + [(k * SHAFT, 4.0) for k in (1, 2, 3, 4)])
+    sp = _refine(env, GIVEN)
+    assert sp.envelope_hz == pytest.approx(GIVEN, rel=2e-3)
+    assert sp.refined and sp.used_hz == pytest.approx(SHAFT, rel=2e-4)
 
 
 def test_order_tracked_records_keep_their_measured_speed():

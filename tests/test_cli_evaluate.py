@@ -126,6 +126,20 @@ def test_fan_end_records_with_channel_and_bearing_given(capsys):
     assert c['called_healthy'] <= 1
 
 
+@pytest.mark.skipif(not (CWRU_FE / 'IR014_1.mat').is_file(),
+                    reason=f'CWRU fan-end records not found at {CWRU_FE}')
+def test_a_nominal_speed_on_a_fan_end_record_is_corrected(capsys):
+    """Fan-end IR014_1 (1775 rpm) given as 1750 rpm, the nominal speed of another load: the envelope's
+    strongest comb, a fundamental and one line, happens to sit on 1750 rpm; it is no shaft's comb, so
+    the spectrum's shaft comb sets the speed and the record is located (before: outer race at 0.998)."""
+    assert main(['analyze', str(CWRU_FE / 'IR014_1.mat'), '--channel', 'FE', '--bearing', '6203',
+                 '--rpm', '1750', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    speed = out['shaft_speed']
+    assert speed['refined'] and speed['used_hz'] == pytest.approx(1775 / 60, rel=1e-3)
+    assert out['verdict'] == 'inner_race' and out['confidence'] >= 0.5
+
+
 def test_evaluate_simulated_refuses_a_duration_it_cannot_analyse(capsys):
     assert main(['evaluate-simulated', '--duration', '-2']) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -102,8 +102,9 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
       stand COMB_LINE_DB over the floor (a fault family's lines or their sidebands light a comb only
       in part, and never its first harmonics together), and
     - where the envelope spectrum reads a speed too (its best comb with a first harmonic that stands
-      out), its comb at that speed scores at least support_fraction of that best, and that best does
-      not sit on the given speed while the spectrum's sits elsewhere.
+      out), its comb at that speed scores at least support_fraction of that best, and that best is
+      not a shaft's comb (1x, 2x and 3x standing out) on the given speed while the spectrum's sits
+      elsewhere.
 
     envelope: (freq, amp) of a squared-envelope spectrum of the record reaching at least
     (n_harmonics + 1) x shaft_hz x (1 + search_fraction). search_fraction 0 returns the given speed.
@@ -129,15 +130,18 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
     if e_score.size and e_score.max() > 0:
         e_best = float(e_score.max())
         e_hz = float(e_cands[np.argmax(e_score)])
+        e_shaft = bool((e_lines[int(np.argmax(e_score)), :SHAFT_LOW_HARMONICS] >= COMB_LINE_DB).all())
     if refined and np.isfinite(e_hz):
         # The envelope reads a speed of its own: it must support the spectrum's. Its lines are
         # modulation products on a coarser grid: its comb at s_hz is its best within
         # SAME_SPEED_FRACTION of it.
         near = np.abs(e_cands - s_hz) <= SAME_SPEED_FRACTION * s_hz
         supported = e_score[near].max() >= support_fraction * e_best
-        # Where the envelope's best comb sits on the given speed and the spectrum's elsewhere, two
-        # of the three readings agree: the spectrum's comb is another machine's.
-        outvoted = (abs(e_hz - shaft_hz) <= SAME_SPEED_FRACTION * shaft_hz
+        # Where the envelope's best comb is a shaft's on the given speed and the spectrum's sits
+        # elsewhere, two of the three readings agree: the spectrum's comb is another machine's. A
+        # best comb of a fundamental and one strong fault line is no reading of the shaft, and falls
+        # on the given speed by chance (fan-end IR014_1 given 1.4 % low).
+        outvoted = (e_shaft and abs(e_hz - shaft_hz) <= SAME_SPEED_FRACTION * shaft_hz
                     and abs(s_hz - shaft_hz) > SAME_SPEED_FRACTION * shaft_hz)
         refined = bool(supported and not outvoted)
     return SpeedEstimate(shaft_hz, s_hz, e_hz, s_hz if refined else shaft_hz, refined)
