@@ -134,7 +134,8 @@ def test_mat_in_cwru_layout(tmp_path, capsys, outer):
 
 
 def test_mat_with_structs_as_the_mfpt_and_paderborn_data_store_them(tmp_path, capsys):
-    """The MFPT Society's files hold the signal in a struct (bearing.gs in g, its rate in bearing.sr);
+    """The MFPT Society's files hold the signal in a struct (bearing.gs in g, its sampling rate in
+    bearing.sr, the shaft rate in Hz in bearing.rate);
     the Paderborn bearing data in struct arrays whose elements carry a Name and a Data field. The
     signal is found by its field's name (the only series is taken), the rate read where the struct
     states it; of several series one is chosen with --channel by its name."""
@@ -148,6 +149,8 @@ def test_mat_with_structs_as_the_mfpt_and_paderborn_data_store_them(tmp_path, ca
     d = _json(capsys, p, '--geometry', '8,5.969,31.623,0', '--rpm', 1500)
     assert d['source']['channel'] == 'bearing.gs' and d['source']['fs_hz'] == fs
     assert d['verdict'] == 'outer_race'
+    d = _json(capsys, p, '--geometry', '8,5.969,31.623,0')    # the shaft rate: bearing.rate, in Hz
+    assert d['shaft_speed']['given_hz'] == 25.0 and d['verdict'] == 'outer_race'
 
     y = np.zeros((1, 2), dtype=[('Name', 'O'), ('Type', 'O'), ('Data', 'O')])
     y[0, 0] = ('phase_current_1', 'Electric', np.zeros((1, sig.signal.size)))

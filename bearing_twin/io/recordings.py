@@ -141,7 +141,7 @@ def _read_mat(path, channel, fs, shaft_hz):
     shaft = float(np.ravel(arrays[rpm_keys[0]])[0]) / 60.0 if rpm_keys else None
     if shaft is not None and not shaft > 0:
         shaft = None
-    shaft = shaft_hz or shaft
+    shaft = shaft_hz or shaft or _stated_shaft_hz(arrays, name)
     rate, how = (float(fs), 'given') if fs is not None else (None, None)
     if rate is None:
         rate, how = _stated_rate(arrays, name), 'from the file'
@@ -207,6 +207,19 @@ def _stated_rate(arrays, channel):
             if np.isfinite(rate) and rate > 0:
                 return rate
     return None
+
+
+def _stated_shaft_hz(arrays, channel):
+    """The shaft rate in Hz a struct states beside the channel as 'rate' where it states its sampling
+    rate under another name (the MFPT Society's files: bearing.rate beside bearing.sr), or None."""
+    parent, _, _ = channel.rpartition('.')
+    if not parent or _stated_rate(arrays, channel) is None:
+        return None
+    v = arrays.get(f'{parent}.rate')
+    if v is None or v.size != 1 or not np.issubdtype(v.dtype, np.number):
+        return None
+    hz = float(np.ravel(v)[0])
+    return hz if np.isfinite(hz) and hz > 0 else None
 
 
 def infer_cwru_rate(sig, shaft_hz, candidates=CWRU_RATES_HZ, min_sum_db=20.0):
