@@ -96,6 +96,27 @@ def test_one_fault_line_on_the_given_speed_does_not_outvote_the_shaft_comb():
     assert sp.refined and sp.used_hz == pytest.approx(SHAFT, rel=2e-4)
 
 
+def test_a_shaft_comb_the_envelope_refuses_is_weighed_by_the_fault_lines():
+    """The speed given 1.5 % low, and the bursts of another source, modulated at that speed, fill the
+    envelope: it does not support the spectrum's shaft comb. Both speeds are then analysed, each at half
+    the false-alarm probability, and the fault lines decide: at the given speed no family is
+    significant, at the shaft comb's the outer race is (CWRU OR007@12_1: its RPM variable says 1773
+    rpm, its shaft comb and its BPFO lines 1797)."""
+    import scipy.signal
+    s = _outer(SHAFT_COMB)
+    t = np.arange(s.signal.size) / FS
+    noise = np.random.default_rng(7).standard_normal(t.size)
+    band = scipy.signal.sosfilt(scipy.signal.butter(4, [1500, 2500], 'bandpass', fs=FS, output='sos'), noise)
+    other = 3.0 * (0.5 + 0.5 * np.cos(2 * np.pi * GIVEN * t)) ** 4 * band / band.std()
+    d = diagnose(s.signal + other, FS, GIVEN, G)
+    sp = d.details['speed']
+    assert not sp['refined'] and sp['alternative_hz'] == pytest.approx(SHAFT, rel=2e-4)
+    assert sp['strongest_family_decades']['given'] < d.details['threshold_decades']
+    assert d.shaft_hz == pytest.approx(SHAFT, rel=2e-4) and d.verdict == 'outer_race'
+    assert any(e.startswith('speed: the spectrum') for e in d.details['evidence'])
+    assert d.details['threshold_decades'] > diagnose(s.signal, FS, SHAFT, G).details['threshold_decades']
+
+
 def test_order_tracked_records_keep_their_measured_speed():
     def prof(t):
         return SHAFT * (1 + 0.05 * t)

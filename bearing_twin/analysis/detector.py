@@ -3,7 +3,8 @@
 Pipeline (one fixed set of settings for every input):
 1. order tracking (angular resampling) when a speed signal is given and the speed varies; otherwise
    the given speed is checked against the record's own shaft comb (shaft_speed), which replaces it
-   where the given figure is off;
+   where the given figure is off; where the envelope does not settle which of the two is the shaft's,
+   steps 2-5 run at both, each at half the false-alarm probability, and the fault lines decide;
 2. two whitened versions of the signal: cepstrum pre-whitening over the whole band (Randall &
    Antoni 2011), and the linear-prediction residual filtered to the band of largest spectral
    kurtosis (fast kurtogram, Antoni 2007);
@@ -18,7 +19,7 @@ Pipeline (one fixed set of settings for every input):
    'unclear' where two families are significant and neither is likely right, or where the family is
    significant in the kurtogram's band only and that band is no more impulsive than modulated noise.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 import numpy as np
@@ -174,18 +175,28 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
                          f'needs a band {band:.0f} Hz wide ({settings.n_harmonics} '
                          f'harmonics of the fastest fault frequency) below {top:.0f} Hz')
     y = cepstrum_prewhiten(x, fs_an)
+    imp = impulsiveness(x, settings.pfa)
+    details['impulsiveness'] = imp.to_dict()
+    speeds = [(shaft_hz, SAME_SPEED_FRACTION)]
     if not details['order_tracked']:
         # Order tracking measured the speed sample by sample; a single given figure may be nominal.
         est = _refine_speed(x, y, fs_an, shaft_hz, settings)
-        shaft_hz = est.used_hz
         details['speed'] = est.to_dict()
-    ff = fault_frequencies(geometry, shaft_hz)
-    max_f = min(settings.max_envelope_orders * shaft_hz, fs_an / 2)
-    speed = (shaft_hz, _speed_error(details, settings))
-    spectra = _spectra(x, y, fs_an, ff, geometry, speed, max_f, settings, details)
-    imp = impulsiveness(x, settings.pfa)
-    details['impulsiveness'] = imp.to_dict()
-    verdict, confidence, lead, decades = _decide(spectra, x.size / fs_an, ff, settings, details, imp)
+        speeds = [(est.used_hz, _speed_error(details, settings))]
+        if est.alternative_hz is not None:
+            # The spectrum's shaft comb and the given speed disagree and the envelope did not settle
+            # it: both are looked at, each at half the false-alarm probability.
+            speeds.append((est.alternative_hz, SAME_SPEED_FRACTION))
+    run_settings = settings if len(speeds) == 1 else replace(settings, pfa=settings.pfa / len(speeds))
+    runs = []
+    for hz, error in speeds:
+        run_details = dict(details)
+        runs.append((hz, run_details, _analyse(x, y, fs_an, geometry, (hz, error), run_settings,
+                                               run_details, imp)))
+    threshold = strength(math.log(run_settings.family_pfa))
+    shaft_hz, details, (verdict, confidence, lead, decades, spectra, ff) = _by_fault_lines(runs, threshold)
+    if len(runs) > 1:
+        _report_two_speeds(runs, shaft_hz, details)
     best = min(spectra, key=lambda s: s['lp'][lead])
     details['method'] = best['method']
     details['candidates'] = [{'method': s['method'], 'band_hz': [float(b) for b in s['band_hz']],
@@ -198,7 +209,6 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
                                    f'{len(spectra)} spectra: lines on its multiples not counted')
     scores = {t: round(decades[t], 3) for t in FAULT_TYPES}
     indicators = {t: best['evidence'][t].to_dict() for t in FAULT_TYPES}
-    threshold = strength(math.log(settings.family_pfa))
     for t in FAULT_TYPES:
         indicators[t]['family_decades'] = scores[t]
         indicators[t]['significant'] = bool(decades[t] >= threshold)
@@ -206,6 +216,42 @@ def diagnose(signal, fs_hz, shaft_hz, geometry, settings=DetectorSettings(), spe
                      fault_frequencies_hz=ff, band_hz=tuple(float(b) for b in best['band_hz']),
                      spectrum=best['spectrum'], indicators=indicators, velocity_rms_mm_s=velocity,
                      iso_zone=iso_zone(velocity, settings.machine_group), scores=scores, details=details)
+
+
+def _analyse(x, y, fs, geometry, speed, settings, details, imp):
+    """(verdict, confidence, lead, family decades, spectra, fault frequencies) at speed (shaft Hz,
+    the fraction by which it may be off)."""
+    shaft_hz = speed[0]
+    ff = fault_frequencies(geometry, shaft_hz)
+    max_f = min(settings.max_envelope_orders * shaft_hz, fs / 2)
+    spectra = _spectra(x, y, fs, ff, geometry, speed, max_f, settings, details)
+    verdict, confidence, lead, decades = _decide(spectra, x.size / fs, ff, settings, details, imp)
+    return verdict, confidence, lead, decades, spectra, ff
+
+
+def _by_fault_lines(runs, threshold):
+    """The run, of (speed, details, analysis) at each speed looked at, whose strongest family is
+    significant and strongest; the first (the given or read speed) where none is significant. The
+    bearing's lines sit where its own shaft puts them: at another machine's speed they fall outside
+    the windows, at this shaft's they are strongest."""
+    def strongest(run):
+        return max(run[2][3].values())
+    significant = [r for r in runs if strongest(r) >= threshold]
+    return max(significant, key=strongest) if significant else runs[0]
+
+
+def _report_two_speeds(runs, chosen_hz, details):
+    given, other = runs[0], runs[1]
+    lead = {hz: max(a[3].values()) for hz, _, a in runs}
+    details['speed'] = dict(details['speed'], used_hz=round(chosen_hz, 5),
+                            alternative_hz=round(other[0], 5),
+                            strongest_family_decades={'given': round(lead[given[0]], 2),
+                                                      'spectrum_comb': round(lead[other[0]], 2)})
+    details['evidence'].append(
+        f'speed: the spectrum\'s shaft comb ({other[0] * 60:.1f} rpm) and the given speed '
+        f'({given[0] * 60:.1f} rpm) disagree and the envelope did not settle it; both looked at, each at '
+        f'half the false-alarm probability: the strongest family has {lead[given[0]]:.1f} and '
+        f'{lead[other[0]]:.1f} decades, {chosen_hz * 60:.1f} rpm used')
 
 
 def _order_track(x, fs_hz, shaft_hz, speed_signal, settings, details):

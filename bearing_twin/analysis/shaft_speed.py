@@ -36,6 +36,16 @@ class SpeedEstimate:
     envelope_hz: float      # best comb of the envelope spectrum (nan where none)
     used_hz: float          # the spectrum's comb where the envelope supports it, else the given speed
     refined: bool
+    spectrum_is_shaft: bool = False     # the spectrum's comb is a shaft's (its 1x-3x and most others lit)
+
+    @property
+    def alternative_hz(self):
+        """The spectrum's shaft comb where the envelope refused it and it is not the given speed: a
+        second reading of the speed, which the fault lines may confirm (detector), or None."""
+        if self.refined or not self.spectrum_is_shaft or \
+                abs(self.spectrum_hz - self.given_hz) <= SAME_SPEED_FRACTION * self.given_hz:
+            return None
+        return self.spectrum_hz
 
     def to_dict(self):
         return {'given_hz': round(self.given_hz, 5), 'spectrum_comb_hz': _r(self.spectrum_hz),
@@ -122,7 +132,8 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
     i = int(np.argmax(score))
     s_hz = float(cands[i])
     lit = lines[i] >= COMB_LINE_DB
-    refined = bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)
+    is_shaft = bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)
+    refined = is_shaft
     # The envelope's reading: its best comb among those whose first harmonic stands out (a fault
     # family's sidebands can outscore the shaft's comb there, but not on its fundamental).
     e_score = np.where(e_lines[:, 0] >= COMB_LINE_DB, e_score, 0.0) if e_score.size else e_score
@@ -144,4 +155,4 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
         outvoted = (e_shaft and abs(e_hz - shaft_hz) <= SAME_SPEED_FRACTION * shaft_hz
                     and abs(s_hz - shaft_hz) > SAME_SPEED_FRACTION * shaft_hz)
         refined = bool(supported and not outvoted)
-    return SpeedEstimate(shaft_hz, s_hz, e_hz, s_hz if refined else shaft_hz, refined)
+    return SpeedEstimate(shaft_hz, s_hz, e_hz, s_hz if refined else shaft_hz, refined, is_shaft)
