@@ -19,11 +19,12 @@ def _outer(tones, seed=3, fault='outer_race', **kw):
     return impulse_train_signal(FS, 2.0, G, SHAFT, fault, amplitude=8.0, tones=tones, seed=seed, **kw)
 
 
-@pytest.mark.parametrize('error', [-0.02, -0.01, 0.015, 0.025])
+@pytest.mark.parametrize('error', [-0.045, -0.02, -0.01, 0.015, 0.025, 0.04])
 def test_a_nominal_speed_is_corrected_from_the_shaft_comb(error):
     s = _outer(SHAFT_COMB)
     d = diagnose(s.signal, FS, SHAFT * (1 + error), G)
-    assert d.details['speed']['refined']
+    sp = d.details['speed']
+    assert sp['refined'] or sp['alternative_hz'] == pytest.approx(SHAFT, rel=2e-4)
     assert d.shaft_hz == pytest.approx(SHAFT, rel=2e-4)
     assert d.verdict == 'outer_race' and d.confidence >= 0.5
     assert d.fault_frequencies_hz['bpfo'] == pytest.approx(G.orders()['bpfo'] * SHAFT, rel=2e-4)
@@ -34,6 +35,16 @@ def test_without_the_reading_a_speed_2_percent_low_misses_the_fault():
     d = diagnose(s.signal, FS, SHAFT * 0.98, G, DetectorSettings(speed_search_fraction=0.0))
     assert 'speed' in d.details and not d.details['speed']['refined']
     assert d.shaft_hz == SHAFT * 0.98 and d.verdict != 'outer_race'
+
+
+def test_the_strongest_shaft_comb_is_read_not_the_strongest_comb():
+    """A source 4 % faster than the shaft, given 2 % high, lights its 4th-40th harmonics more strongly
+    than the shaft its own; without its 1x-3x it is no shaft's comb, and the shaft's is read."""
+    other = tuple((k * SHAFT * 1.04, 6.0) for k in range(4, 41))
+    s = _outer(SHAFT_COMB, tone_hz=other)
+    d = diagnose(s.signal, FS, SHAFT * 1.02, G)
+    assert d.details['speed']['spectrum_comb_hz'] == pytest.approx(SHAFT, rel=2e-4)
+    assert d.shaft_hz == pytest.approx(SHAFT, rel=2e-4) and d.verdict == 'outer_race'
 
 
 @pytest.mark.parametrize('fault', ['outer_race', 'inner_race', 'rolling_element'])

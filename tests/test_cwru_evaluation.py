@@ -81,8 +81,16 @@ def _assert_holds(c):
 def test_a_nameplate_speed_2_percent_high_still_gives_the_verdicts(records):
     """The speed given 2 % off (a nameplate or nominal figure instead of a tachometer): the shaft comb
     puts it back, so the located count and the false-alarm count hold (measured: 22 located and 2 wrong
-    places at +2 %, 20 and 4 at -2 %, against 22 and 2 at the right speed)."""
+    places at +2 %, 21 and 3 at -2 %, against 22 and 2 at the right speed)."""
     high = [(n, s, fs, shaft * 1.02, g, lab) for n, s, fs, shaft, g, lab in records]
+    _assert_holds(evaluate(high).counts())
+
+
+def test_a_synchronous_speed_4_percent_high_still_gives_the_verdicts(records):
+    """The speed given 4 % high, as the synchronous 1800 rpm of a 4-pole 60 Hz motor running at 1730
+    rpm would be: within the +-5 % search, so the shaft comb puts it back (measured: 21 located and 3
+    wrong places; 1 located and 19 wrong with a search of +-3 %, the shaft outside it)."""
+    high = [(n, s, fs, shaft * 1.04, g, lab) for n, s, fs, shaft, g, lab in records]
     _assert_holds(evaluate(high).counts())
 
 

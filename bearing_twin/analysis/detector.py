@@ -63,7 +63,7 @@ class DetectorSettings:
     max_envelope_orders: float = 30.0     # SES kept up to this many shaft orders
     resolution_bins: float = 4.0          # min(FTF, shaft) must span this many SES bins
     speed_variation_limit: float = 0.005  # (max-min)/mean speed above which order tracking is used
-    speed_search_fraction: float = 0.03   # the shaft combs are searched this far around the given speed
+    speed_search_fraction: float = 0.05   # the shaft combs are searched this far around the given speed
                                           # (an induction motor's slip; 0: the given speed is used as is)
     speed_support_fraction: float = 0.5   # the envelope's comb at the spectrum's speed, as a fraction of
                                           # its best, needed to correct it (shaft_speed.refine_shaft_speed)

@@ -69,7 +69,9 @@ def comb_scores(freq, amp, shaft_hz, search_fraction, n_harmonics):
     db = _db_over_block_median(amp, max(int(0.5 * shaft_hz / df), 5))
     # Candidates a fifth of the finest harmonic's bin apart: no comb falls between two of them.
     step = 0.2 * df / (n_harmonics * shaft_hz)
-    cands = shaft_hz * (1.0 + np.arange(-search_fraction, search_fraction + step / 2, step))
+    # The grid holds the given speed itself, so that a wider search adds candidates and moves none.
+    m = int(search_fraction / step)
+    cands = shaft_hz * (1.0 + step * np.arange(-m, m + 1))
     idx = np.rint(np.outer(cands, np.arange(1, n_harmonics + 1)) / df).astype(int)
     if idx.max() >= db.size:
         return np.empty(0), np.empty(0), np.empty((0, n_harmonics))
@@ -129,10 +131,13 @@ def refine_shaft_speed(x, fs_hz, shaft_hz, envelope, search_fraction, support_fr
     e_cands, e_score, e_lines = comb_scores(*envelope, shaft_hz, search_fraction, n_harmonics)
     if not score.size or score.max() <= 0:
         return SpeedEstimate(shaft_hz, nan, nan, shaft_hz, False)
-    i = int(np.argmax(score))
+    # The strongest of the combs that are a shaft's, else the strongest comb (reported, not used): over
+    # a search of +-5 % another comb, of a fault family or another source, can outscore the shaft's.
+    lit = lines >= COMB_LINE_DB
+    shaft_like = lit[:, :SHAFT_LOW_HARMONICS].all(axis=1) & (lit.mean(axis=1) >= SHAFT_LIT_FRACTION)
+    i = int(np.argmax(np.where(shaft_like, score, -1.0))) if shaft_like.any() else int(np.argmax(score))
     s_hz = float(cands[i])
-    lit = lines[i] >= COMB_LINE_DB
-    is_shaft = bool(lit[:SHAFT_LOW_HARMONICS].all() and lit.mean() >= SHAFT_LIT_FRACTION)
+    is_shaft = bool(shaft_like[i])
     refined = is_shaft
     # The envelope's reading: its best comb among those whose first harmonic stands out (a fault
     # family's sidebands can outscore the shaft's comb there, but not on its fundamental).
