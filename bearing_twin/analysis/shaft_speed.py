@@ -18,6 +18,7 @@ given speed stands.
 """
 from dataclasses import dataclass
 import functools
+import math
 
 import numpy as np
 import scipy.fft
@@ -25,6 +26,7 @@ import scipy.fft
 COMB_LINE_DB = 6.0      # a harmonic adds its height over the floor above this many dB
 SHAFT_LOW_HARMONICS = 3  # 1x, 2x, 3x: unbalance, misalignment, looseness
 SHAFT_LIT_FRACTION = 0.8  # of the comb's harmonics (26-30 of 30 on the CWRU records' shaft combs)
+GRID_ORIGIN_FRACTION = -0.03   # where the candidates' lattice starts (comb_scores)
 SAME_SPEED_FRACTION = 2e-3   # two combs this close read the same speed (on the CWRU records the
                              # envelope's comb sits up to 0.15 % from the acceleration spectrum's)
 
@@ -69,9 +71,14 @@ def comb_scores(freq, amp, shaft_hz, search_fraction, n_harmonics):
     db = _db_over_block_median(amp, max(int(0.5 * shaft_hz / df), 5))
     # Candidates a fifth of the finest harmonic's bin apart: no comb falls between two of them.
     step = 0.2 * df / (n_harmonics * shaft_hz)
-    # The grid holds the given speed itself, so that a wider search adds candidates and moves none.
-    m = int(search_fraction / step)
-    cands = shaft_hz * (1.0 + step * np.arange(-m, m + 1))
+    # One lattice whatever the search's width, so that a wider search adds candidates and moves none:
+    # the one the +-3 % search of earlier releases used (from 3 % below the given speed), so that a
+    # speed read within 3 %, and a twin calibrated at it, is the same as there.
+    above = np.arange(GRID_ORIGIN_FRACTION, search_fraction + step / 2, step)
+    n_below = math.floor((search_fraction + GRID_ORIGIN_FRACTION) / step)
+    below = GRID_ORIGIN_FRACTION - step * np.arange(n_below, 0, -1)
+    offsets = np.concatenate([below, above])
+    cands = shaft_hz * (1.0 + offsets[np.abs(offsets) <= search_fraction + step / 2])
     idx = np.rint(np.outer(cands, np.arange(1, n_harmonics + 1)) / df).astype(int)
     if idx.max() >= db.size:
         return np.empty(0), np.empty(0), np.empty((0, n_harmonics))
