@@ -2,6 +2,7 @@
 combs that are not the shaft's (a fault family, another machine)."""
 import numpy as np
 import pytest
+import scipy.signal
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
 from bearing_twin.analysis.shaft_speed import refine_shaft_speed
@@ -113,7 +114,6 @@ def test_a_shaft_comb_the_envelope_refuses_is_weighed_by_the_fault_lines():
     the false-alarm probability, and the fault lines decide: at the given speed no family is
     significant, at the shaft comb's the outer race is (CWRU OR007@12_1: its RPM variable says 1773
     rpm, its shaft comb and its BPFO lines 1797)."""
-    import scipy.signal
     s = _outer(SHAFT_COMB)
     t = np.arange(s.signal.size) / FS
     noise = np.random.default_rng(7).standard_normal(t.size)
