@@ -1,6 +1,6 @@
 """Which lines a family may count: shaft harmonics placed by the speed's precision, other families'
-lines with their first modulation sidebands and the multiples of those sidebands, the supply's line, and
-the bands the kurtogram may choose."""
+lines with their first modulation sidebands and the multiples of their first and second sidebands, the
+supply's line, and the bands the kurtogram may choose."""
 import numpy as np
 import pytest
 
@@ -111,3 +111,27 @@ def test_harmonics_on_the_multiples_of_another_familys_first_sideband_count_only
     assert abs(alone.found_hz - side) < 0.2 and alone.ambiguous[0]     # BPFI - f_shaft itself
     assert alone.n_own >= 2 and alone.log_p_own < np.log(1e-20)    # (4 x: also BPFI x 3 + f_shaft)
     assert with_carriers.n_own == 0 and with_carriers.log_p_own == 0.0
+
+
+def test_harmonics_on_the_multiples_of_another_familys_second_sideband_count_only_without_its_harmonics():
+    """The load zone sets each impact's strength: its squared-envelope modulation has harmonics 1.77 and
+    1.20 of its mean, so a rolling element's second cage sidebands stand as high as 2 x BSF. An XJTU-SY
+    UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF: lines on k (2 x BSF + 2 FTF) beside 2 x BSF's
+    harmonics are as likely the rolling element's and do not count for the inner race; without them
+    they do. An outer race's response is not modulated by the load zone: nothing changes for lines on
+    its second shaft sidebands."""
+    g = bearing_by_designation('UER204')
+    shaft = 40.0
+    ff = fault_frequencies(g, shaft)
+    second = 2 * ff['bsf'] + 2 * ff['ftf']
+    assert abs(second - ff['bpfi']) < 0.003 * ff['bpfi']
+    s = DetectorSettings()
+    multiples = [k * second for k in range(1, 5)]
+    carriers = [k * 2 * ff['bsf'] for k in range(1, 5)]
+    with_carriers = family_evidence(*_spectrum_with_lines(multiples + carriers, top_hz=1000.0), g, shaft, s,
+                                    1000.0)
+    alone = family_evidence(*_spectrum_with_lines(multiples, top_hz=1000.0), g, shaft, s, 1000.0)
+    assert abs(alone['inner_race'].found_hz - second) < 0.2
+    assert alone['inner_race'].n_own >= 3 and alone['inner_race'].log_p_own < np.log(1e-20)
+    assert with_carriers['inner_race'].n_own == 0 and with_carriers['inner_race'].log_p_own == 0.0
+    assert with_carriers['rolling_element'].n_own >= 1

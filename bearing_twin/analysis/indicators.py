@@ -10,15 +10,15 @@ lines do not.
 
 A family's own lines (BPFO, BPFI or 2 x BSF and their harmonics) decide whether it is significant; what
 healthy machines show too never does on its own: shaft harmonics and lines another family shares are not
-counted at all (nor lines on the multiples of another family's first sideband beside its harmonics, nor a
-family found on the comb of another rotating part: _subharmonic_comb), and sidebands (shaft rate around
-BPFI, FTF around 2 x BSF) and a rolling element's cage lines (FTF x 1..3: the damaged ball travels with
-the cage through the load zone, Randall & Antoni 2011 Sec. 2.1) are reported as support of a family,
-never as its evidence. Cage modulation is present in healthy bearings too (uneven rolling elements or
-cage, several bearings on one shaft), so it cannot tell a fault on its own. Nor can an electrical line:
-an induction motor's magnetic pull pulses at twice the supply frequency and modulates what the sensor
-sees; where the spectrum shows that line, the multiples of the supply frequency it gives are another
-source's lines.
+counted at all (nor lines on the multiples of another family's first or second sideband beside its
+harmonics, nor a family found on the comb of another rotating part: _subharmonic_comb), and sidebands
+(shaft rate around BPFI, FTF around 2 x BSF) and a rolling element's cage lines (FTF x 1..3: the damaged
+ball travels with the cage through the load zone, Randall & Antoni 2011 Sec. 2.1) are reported as
+support of a family, never as its evidence. Cage modulation is present in healthy bearings too (uneven
+rolling elements or cage, several bearings on one shaft), so it cannot tell a fault on its own. Nor can
+an electrical line: an induction motor's magnetic pull pulses at twice the supply frequency and
+modulates what the sensor sees; where the spectrum shows that line, the multiples of the supply
+frequency it gives are another source's lines.
 """
 from dataclasses import dataclass, field
 import bisect
@@ -33,6 +33,9 @@ from bearing_twin.model.bearing_geometry import fault_frequencies, fault_lines
 FAULT_TYPES = ('outer_race', 'inner_race', 'rolling_element')
 CAGE_HARMONICS = 3   # FTF x 1..3: below the shaft line's neighbourhood, and far from n x FTF = BPFO
 SHAFT_LINE_BINS = 2.0   # a shaft harmonic read from the record's comb lies within this many SES bins
+# families whose impacts pass through the load zone, which sets their strength (an outer race's spall
+# stays put): their second sidebands stand as high as their carrier (_sideband_multiples)
+LOAD_ZONE_MODULATED = ('inner_race', 'rolling_element')
 SUBHARMONIC_ORDERS = 10   # another source's comb is looked for down to a tenth of a fault frequency
                           # (a bound on the search: a comb lit at nine orders below it is rare)
 
@@ -176,7 +179,8 @@ def other_lines(lines, ff, shaft_hz, fault, top_hz):
     sidebands (shaft rate for the races: an inner-race spall turns with the shaft, an outer-race
     response is modulated by the rotating load; cage rate for a rolling element). Not the second
     sidebands: with their 1 % windows, five lines per harmonic of each other family would hide a
-    third of the spectrum."""
+    third of the spectrum (those on the multiples of a fundamental's second sideband where the other
+    family's harmonics show: _sideband_multiples)."""
     others = []
     for t in FAULT_TYPES:
         if t != fault:
@@ -243,30 +247,40 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None, speed_
 
 
 def _sideband_multiples(fault, harmonics, amb, found, ff, settings, df):
-    """Mark ambiguous (in amb) the harmonics k >= 2 of fault that sit on k x a first sideband of
-    another family whose k-th harmonic the spectrum shows (p <= pfa).
+    """Mark ambiguous (in amb) the harmonics of fault that sit on k x a sideband of order j of another
+    family whose k-th harmonic the spectrum shows (p <= pfa): k >= 2 for j = 1, k >= 1 for j = 2 (the
+    second sidebands only of a family whose impacts pass through the load zone: an inner race, a
+    rolling element).
 
     A family's lines form a lattice j f + m s (s: the shaft rate for the races, the cage rate for a
-    rolling element); where a fundamental sits on another family's first sideband f_o - s or f_o + s (a
-    6203's 2 x BSF is 1 % from BPFI - f_shaft), its k-th harmonic sits on k f_o -+ k s, the k-th
-    sideband of that family's k-th harmonic, which an impact train whose strength changes sharply
-    around the load zone carries as strongly as the first. Where that harmonic is there, the line is
-    as likely the other family's. (The first harmonic is another family's line already.) Not where it
-    is not: a fundamental within a few bins of such a sideband is common (a 1 s record's bins are
-    1 Hz), and the family would lose every line."""
+    rolling element); where a fundamental sits on another family's sideband f_o -+ j s (a 6203's 2 x BSF
+    is 1 % from BPFI - f_shaft), its k-th harmonic sits on k f_o -+ k j s, the (k j)-th sideband of that
+    family's k-th harmonic, which an impact train whose strength changes sharply around the load zone
+    carries as strongly as the first. Where that harmonic is there, the line is as likely the other
+    family's. The first sideband of a fundamental is another family's line already (other_lines). The
+    second: the Hertzian load zone (q ~ cos^1.5 of the angle from its centre over +-90 deg at zero
+    clearance: Stribeck, in Harris & Kotzalas 2006, Rolling Bearing Analysis 1, ch. 7) sets each
+    impact's strength, and the squared envelope's (q^2 ~ cos^3) harmonics are 1.77, 1.20, 0.59 and
+    0.17 of its mean: the first two orders of sidebands stand at least as high as the carrier (an
+    XJTU-SY UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF; an outer race's spall stays put, and its
+    shaft sidebands come from a rotating load, sinusoidal). Not where that harmonic is absent: a
+    fundamental within a few bins of such a sideband is common (a 1 s record's bins are 1 Hz), and the
+    family would lose every line."""
     log_pfa = math.log(settings.pfa)
     for other in FAULT_TYPES:
         if other == fault:
             continue
         side = ff['ftf'] if other == 'rolling_element' else ff['shaft']
+        orders = (1, 2) if other in LOAD_ZONE_MODULATED else (1,)
         base = found[other][0].found_hz
-        for k in range(2, len(harmonics) + 1):
+        for k in range(1, len(harmonics) + 1):
             carrier = found[other][k - 1]
             if amb[k - 1] or not carrier.tested or carrier.log_p > log_pfa:
                 continue
             f = harmonics[k - 1].found_hz
             tol = max(SHAFT_LINE_BINS * df, settings.ambiguity_fraction * f)
-            if min(abs(f - k * (base - side)), abs(f - k * (base + side))) <= tol:
+            if any(min(abs(f - k * (base - j * side)), abs(f - k * (base + j * side))) <= tol
+                   for j in orders if k >= 2 or j >= 2):
                 amb[k - 1] = True
 
 

@@ -13,27 +13,26 @@ import math
 
 import numpy as np
 
+from bearing_twin.model.bearing_geometry import bearing_by_designation, geometry_only
 from bearing_twin.model.config import load_config
 from bearing_twin.model.twin import Twin
 
 LOCATIONS = ('outer_race', 'inner_race', 'rolling_element')
-INCH = 0.0254
-
-# name: (bearing: a designation of msg_config/params/bearings.yaml or a geometry
-# (n, element diameter m, pitch diameter m, contact angle deg), sampling rate Hz, shaft speed rpm).
-# Each is simulated as a ball bearing of that geometry with the twin's default contact stiffness and
-# clearance (those of the table's 6203 and 6205): what is checked is the analysis, which sees only the
-# geometry, the rate and the speed.
+# name: (bearing: a designation of msg_config/params/bearings.yaml, sampling rate Hz, shaft speed rpm).
+# A bearing the table holds by its geometry only is simulated as a ball bearing of that geometry with
+# the twin's default contact stiffness and clearance (those of the table's 6203 and 6205): what is
+# checked is the analysis, which sees only the geometry, the rate and the speed.
 OTHER_RIGS = {
-    # MFPT Society fault data (Bechhoefer 2013): NICE bearing, 8 rollers of 0.235 in on a 1.245 in
-    # pitch circle, 0 deg; 25 Hz shaft; race faults at 48828 samples/s
-    'mfpt': ((8, 0.235 * INCH, 1.245 * INCH, 0.0), 48828.0, 1500.0),
+    # MFPT Society fault data (Bechhoefer 2013): race faults at 48828 samples/s, 25 Hz shaft
+    'mfpt': ('NICE', 48828.0, 1500.0),
     # Paderborn KAt bearing data (Lessmeier et al. 2016): 6203 at 64 kHz, 1500 and 900 rpm
     'paderborn_1500': ('6203', 64000.0, 1500.0),
     'paderborn_900': ('6203', 64000.0, 900.0),
-    # IMS run-to-failure data (Qiu, Lee, Lin & Yu 2006, J. Sound Vib. 289): Rexnord ZA-2115, 16 rollers
-    # of 0.331 in on a 2.815 in pitch circle, 15.17 deg; 2000 rpm; 20 kHz
-    'ims': ((16, 0.331 * INCH, 2.815 * INCH, 15.17), 20000.0, 2000.0),
+    # IMS run-to-failure data (Qiu, Lee, Lin & Yu 2006, J. Sound Vib. 289): 2000 rpm, 20 kHz
+    'ims': ('ZA-2115', 20000.0, 2000.0),
+    # XJTU-SY run-to-failure data (Wang, Lei, Li & Li 2020, IEEE Trans. Reliability 69): 40 Hz (the
+    # fastest of its three conditions), 25.6 kHz
+    'xjtu_2400': ('UER204', 25600.0, 2400.0),
 }
 
 
@@ -58,12 +57,7 @@ def rig_records(rigs=tuple(OTHER_RIGS), lengths_mm=(0.3, 1.0), noise_factors=(1.
     i = 0
     for rig in rigs:
         bearing, fs, rpm = OTHER_RIGS[rig]
-        if isinstance(bearing, str):
-            section = f'bearing={bearing}'
-        else:
-            n, d, pitch, alpha = bearing
-            section = ('bearing={' + f'n_elements: {n}, element_diameter_m: {d!r}, '
-                       f'pitch_diameter_m: {pitch!r}, contact_angle_rad: {math.radians(alpha)!r}' + '}')
+        section = _bearing_section(bearing)
         for noise in noise_factors:
             cases = [(None, None)] * healthy_runs + list(itertools.product(LOCATIONS, lengths_mm))
             for loc, length in cases:
@@ -72,6 +66,14 @@ def rig_records(rigs=tuple(OTHER_RIGS), lengths_mm=(0.3, 1.0), noise_factors=(1.
                 i += 1
                 yield _record(section, rpm, noise, loc, length, seed + i, duration_s, settle_s, name,
                               f'simulation.sample_rate_hz={fs!r}')
+
+
+def _bearing_section(designation):
+    if not geometry_only(designation):
+        return f'bearing={designation}'
+    g = bearing_by_designation(designation)
+    return ('bearing={' + f'n_elements: {g.n_elements}, element_diameter_m: {g.element_diameter_m!r}, '
+            f'pitch_diameter_m: {g.pitch_diameter_m!r}, contact_angle_rad: {g.contact_angle_rad!r}' + '}')
 
 
 def _record(section, rpm, noise, loc, length, seed, duration_s, settle_s, name, *overrides):
