@@ -56,7 +56,10 @@ def test_confidence_grows_with_the_evidence_and_falls_with_a_rival():
 def test_the_stored_confidence_is_calibrated_on_a_held_out_part_of_the_twin_sweep():
     """Twin runs the fit never saw (other seeds), drawn like the fitting sweep (bearing-twin
     fit-confidence: spall sizes, noise levels, speeds, half of them healthy), one bearing and one record
-    length of it: the expected calibration error of the verdicts is at most 0.1."""
+    length of it: the expected calibration error of the verdicts is at most 0.1. Measured: 0.080, 30 of
+    72 faults located, no wrong place (0.089, 25 and 5, the 6205's balls at 1500 rpm called outer race
+    on 2 x BSF - 3 FTF at 0.55-0.86, before lines on the multiples of a rolling element's higher
+    sidebands were set aside)."""
     from bearing_twin.analysis.evaluation import evaluate
     from bearing_twin.analysis.simulated import simulated_records
     from bearing_twin.cli.fit_confidence import SWEEP
@@ -65,6 +68,7 @@ def test_the_stored_confidence_is_calibrated_on_a_held_out_part_of_the_twin_swee
     rows, ece = ev.calibration()
     assert sum(r[2] for r in rows) >= 120
     assert ece <= 0.1, rows
+    assert ev.counts()['confidently_wrong'] <= 1
 
 
 def test_a_family_that_cannot_be_tested_lowers_a_healthy_verdict_by_bayes_rule():

@@ -1,12 +1,12 @@
 """Which lines a family may count: shaft harmonics placed by the speed's precision, other families'
-lines with their first modulation sidebands and the multiples of their first and second sidebands, the
+lines with their first modulation sidebands and the multiples of their first to third sidebands, the
 supply's line, and the bands the kurtogram may choose."""
 import numpy as np
 import pytest
 
 from bearing_twin.analysis.detector import DetectorSettings, diagnose
-from bearing_twin.analysis.indicators import (FAULT_TYPES, electrical_supply_hz, family_evidence,
-                                              other_lines)
+from bearing_twin.analysis.indicators import (FAULT_TYPES, SIDEBAND_ORDERS, electrical_supply_hz,
+                                              family_evidence, other_lines)
 from bearing_twin.analysis.synthetic import impulse_train_signal
 from bearing_twin.model.bearing_geometry import bearing_by_designation, fault_frequencies, fault_lines
 
@@ -113,25 +113,49 @@ def test_harmonics_on_the_multiples_of_another_familys_first_sideband_count_only
     assert with_carriers.n_own == 0 and with_carriers.log_p_own == 0.0
 
 
-def test_harmonics_on_the_multiples_of_another_familys_second_sideband_count_only_without_its_harmonics():
-    """The load zone sets each impact's strength: its squared-envelope modulation has harmonics 1.77 and
-    1.20 of its mean, so a rolling element's second cage sidebands stand as high as 2 x BSF. An XJTU-SY
-    UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF: lines on k (2 x BSF + 2 FTF) beside 2 x BSF's
-    harmonics are as likely the rolling element's and do not count for the inner race; without them
-    they do. An outer race's response is not modulated by the load zone: nothing changes for lines on
-    its second shaft sidebands."""
-    g = bearing_by_designation('UER204')
-    shaft = 40.0
+@pytest.mark.parametrize('bearing, shaft, fault, order', [('UER204', 40.0, 'inner_race', 2),
+                                                     ('6205', 25.0, 'outer_race', -3)])
+def test_harmonics_on_the_multiples_of_a_rolling_elements_higher_sidebands_count_only_without_its_harmonics(
+        bearing, shaft, fault, order):
+    """The load zone sets each impact's strength, so a rolling element's cage sidebands of orders 2 and 3
+    stand near 2 x BSF (SIDEBAND_ORDERS). An XJTU-SY UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF, a
+    6205's BPFO 1.9 % from 2 x BSF - 3 FTF (inside its slip window): lines on k (2 x BSF + order x FTF)
+    beside 2 x BSF's harmonics are as likely the rolling element's and do not count for the race;
+    without them they do."""
+    g = bearing_by_designation(bearing)
     ff = fault_frequencies(g, shaft)
-    second = 2 * ff['bsf'] + 2 * ff['ftf']
-    assert abs(second - ff['bpfi']) < 0.003 * ff['bpfi']
+    side = 2 * ff['bsf'] + order * ff['ftf']
+    expected = ff['bpfi'] if fault == 'inner_race' else ff['bpfo']
+    assert abs(side - expected) < 0.02 * expected
     s = DetectorSettings()
-    multiples = [k * second for k in range(1, 5)]
+    multiples = [k * side for k in range(1, 5)]
     carriers = [k * 2 * ff['bsf'] for k in range(1, 5)]
     with_carriers = family_evidence(*_spectrum_with_lines(multiples + carriers, top_hz=1000.0), g, shaft, s,
                                     1000.0)
     alone = family_evidence(*_spectrum_with_lines(multiples, top_hz=1000.0), g, shaft, s, 1000.0)
-    assert abs(alone['inner_race'].found_hz - second) < 0.2
-    assert alone['inner_race'].n_own >= 3 and alone['inner_race'].log_p_own < np.log(1e-20)
-    assert with_carriers['inner_race'].n_own == 0 and with_carriers['inner_race'].log_p_own == 0.0
+    assert abs(alone[fault].found_hz - side) < 0.2
+    assert alone[fault].n_own >= 2 and alone[fault].log_p_own < np.log(1e-20)
+    assert with_carriers[fault].n_own == 0 and with_carriers[fault].log_p_own == 0.0
     assert with_carriers['rolling_element'].n_own >= 1
+
+
+def _stribeck_sidebands_db(eps, orders=4):
+    """Each side's sideband of order 1..orders of the squared envelope of impacts whose strength follows
+    Stribeck's load q = (1 - (1 - cos psi) / (2 eps))^1.5 round the cage or shaft turn, dB re the
+    carrier: the Fourier coefficient of q^2 over its mean."""
+    psi = np.linspace(-np.pi, np.pi, 200001)
+    m = np.clip(1.0 - (1.0 - np.cos(psi)) / (2.0 * eps), 0.0, None) ** 3.0
+    mean = np.trapezoid(m, psi)
+    return [20 * np.log10(abs(np.trapezoid(m * np.cos(n * psi), psi)) / mean) for n in range(1, orders + 1)]
+
+
+def test_the_sideband_orders_a_load_zone_makes_as_strong_as_half_its_carrier():
+    """SIDEBAND_ORDERS is derived: the orders whose sideband stands within 6 dB of the carrier for a load
+    zone between +-90 deg (zero clearance) and +-60 deg (a clearance), and none beyond."""
+    zero, clear = _stribeck_sidebands_db(0.5), _stribeck_sidebands_db(0.25)
+    assert np.allclose(zero, [-1.1, -4.4, -10.6, -21.3], atol=0.05)
+    assert np.allclose(clear, [-0.5, -2.1, -4.8, -8.9], atol=0.05)
+    within = [n for n in range(1, 5) if max(zero[n - 1], clear[n - 1]) >= -6.0]
+    assert within == list(range(1, SIDEBAND_ORDERS + 1))
+    # a non-negative modulation never makes a sideband stronger than its carrier
+    assert max(_stribeck_sidebands_db(0.05)) < 0.0

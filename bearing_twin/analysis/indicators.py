@@ -10,7 +10,7 @@ lines do not.
 
 A family's own lines (BPFO, BPFI or 2 x BSF and their harmonics) decide whether it is significant; what
 healthy machines show too never does on its own: shaft harmonics and lines another family shares are not
-counted at all (nor lines on the multiples of another family's first or second sideband beside its
+counted at all (nor lines on the multiples of another family's sidebands of orders 1-3 beside its
 harmonics, nor a family found on the comb of another rotating part: _subharmonic_comb), and sidebands
 (shaft rate around BPFI, FTF around 2 x BSF) and a rolling element's cage lines (FTF x 1..3: the damaged
 ball travels with the cage through the load zone, Randall & Antoni 2011 Sec. 2.1) are reported as
@@ -34,8 +34,14 @@ FAULT_TYPES = ('outer_race', 'inner_race', 'rolling_element')
 CAGE_HARMONICS = 3   # FTF x 1..3: below the shaft line's neighbourhood, and far from n x FTF = BPFO
 SHAFT_LINE_BINS = 2.0   # a shaft harmonic read from the record's comb lies within this many SES bins
 # families whose impacts pass through the load zone, which sets their strength (an outer race's spall
-# stays put): their second sidebands stand as high as their carrier (_sideband_multiples)
+# stays put): their sidebands of orders up to SIDEBAND_ORDERS stand near their carrier
 LOAD_ZONE_MODULATED = ('inner_race', 'rolling_element')
+# Stribeck's load distribution q = q_max (1 - (1 - cos psi) / (2 eps))^1.5 (Harris & Kotzalas 2006,
+# Rolling Bearing Analysis 1, ch. 7) modulates each impact's strength, the squared envelope with q^2.
+# Its sidebands of order 1..4, each side, re the carrier: -1.1, -4.4, -10.6, -21.3 dB at zero clearance
+# (eps = 0.5, a zone of +-90 deg); -0.5, -2.1, -4.8, -8.9 dB where a clearance narrows it to +-60 deg
+# (eps = 0.25). Orders within 6 dB (half the carrier's amplitude) somewhere in that range: 1 to 3.
+SIDEBAND_ORDERS = 3
 SUBHARMONIC_ORDERS = 10   # another source's comb is looked for down to a tenth of a fault frequency
                           # (a bound on the search: a comb lit at nine orders below it is rare)
 
@@ -179,7 +185,7 @@ def other_lines(lines, ff, shaft_hz, fault, top_hz):
     sidebands (shaft rate for the races: an inner-race spall turns with the shaft, an outer-race
     response is modulated by the rotating load; cage rate for a rolling element). Not the second
     sidebands: with their 1 % windows, five lines per harmonic of each other family would hide a
-    third of the spectrum (those on the multiples of a fundamental's second sideband where the other
+    third of the spectrum (those on the multiples of a fundamental's higher sidebands where the other
     family's harmonics show: _sideband_multiples)."""
     others = []
     for t in FAULT_TYPES:
@@ -248,9 +254,9 @@ def family_evidence(freq, amp, geometry, shaft_hz, settings, top_hz=None, speed_
 
 def _sideband_multiples(fault, harmonics, amb, found, ff, settings, df):
     """Mark ambiguous (in amb) the harmonics of fault that sit on k x a sideband of order j of another
-    family whose k-th harmonic the spectrum shows (p <= pfa): k >= 2 for j = 1, k >= 1 for j = 2 (the
-    second sidebands only of a family whose impacts pass through the load zone: an inner race, a
-    rolling element).
+    family whose k-th harmonic the spectrum shows (p <= pfa): k >= 2 for j = 1, k >= 1 for j = 2 and
+    3 (the higher orders only of a family whose impacts pass through the load zone: an inner race, a
+    rolling element, LOAD_ZONE_MODULATED).
 
     A family's lines form a lattice j f + m s (s: the shaft rate for the races, the cage rate for a
     rolling element); where a fundamental sits on another family's sideband f_o -+ j s (a 6203's 2 x BSF
@@ -258,20 +264,19 @@ def _sideband_multiples(fault, harmonics, amb, found, ff, settings, df):
     family's k-th harmonic, which an impact train whose strength changes sharply around the load zone
     carries as strongly as the first. Where that harmonic is there, the line is as likely the other
     family's. The first sideband of a fundamental is another family's line already (other_lines). The
-    second: the Hertzian load zone (q ~ cos^1.5 of the angle from its centre over +-90 deg at zero
-    clearance: Stribeck, in Harris & Kotzalas 2006, Rolling Bearing Analysis 1, ch. 7) sets each
-    impact's strength, and the squared envelope's (q^2 ~ cos^3) harmonics are 1.77, 1.20, 0.59 and
-    0.17 of its mean: the first two orders of sidebands stand at least as high as the carrier (an
-    XJTU-SY UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF; an outer race's spall stays put, and its
-    shaft sidebands come from a rotating load, sinusoidal). Not where that harmonic is absent: a
-    fundamental within a few bins of such a sideband is common (a 1 s record's bins are 1 Hz), and the
-    family would lose every line."""
+    higher ones: the load zone sets each impact's strength, and with Stribeck's load distribution
+    (SIDEBAND_ORDERS) the squared envelope's sidebands of order 1 to 3 stand within 6 dB of their
+    carrier (an XJTU-SY UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF, a 6205's BPFO 1.9 % from
+    2 x BSF - 3 FTF, inside its slip window); an outer race's spall stays put, and its shaft sidebands
+    come from a rotating load, sinusoidal. Not where that harmonic is absent: a fundamental within a
+    few bins of such a sideband is common (a 1 s record's bins are 1 Hz), and the family would lose
+    every line."""
     log_pfa = math.log(settings.pfa)
     for other in FAULT_TYPES:
         if other == fault:
             continue
         side = ff['ftf'] if other == 'rolling_element' else ff['shaft']
-        orders = (1, 2) if other in LOAD_ZONE_MODULATED else (1,)
+        orders = range(1, SIDEBAND_ORDERS + 1) if other in LOAD_ZONE_MODULATED else (1,)
         base = found[other][0].found_hz
         for k in range(1, len(harmonics) + 1):
             carrier = found[other][k - 1]

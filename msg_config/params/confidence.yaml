@@ -8,8 +8,8 @@
 # expected calibration error 0.030 in sample, 0.024 two-fold cross-validated.
 # Kept when another rotating part's comb was set aside (docs/analysis.md, fit-confidence): on that detector
 # ECE 0.030 on the same sweep, 0.089 on the held-out part; the refit's weaker runner-up weight was not taken.
-# Kept again when lines on the multiples of another family's second sideband were set aside: ECE 0.030
-# on the sweep, 0.089 held out; the refit there, fault [-1.5696, 3.9697, -3.1376, 0.0], is close to it.
+# Kept again when lines on the multiples of another family's higher sidebands were set aside: ECE 0.026
+# on the sweep, 0.080 held out (the refit there, fault [-3.5574, 5.9827, -5.4008, 4.1059], not taken).
 source: twin sweep (576 records, seed 0), bearing-twin fit-confidence
 fault: [-1.6654, 4.1192, -3.2289, 0.0]
 healthy: [-2.2722, -0.6346, 0.6033]
