@@ -266,11 +266,11 @@ def _sideband_multiples(fault, harmonics, amb, found, ff, settings, df):
     family's. The first sideband of a fundamental is another family's line already (other_lines). The
     higher ones: the load zone sets each impact's strength, and with Stribeck's load distribution
     (SIDEBAND_ORDERS) the squared envelope's sidebands of order 1 to 3 stand within 6 dB of their
-    carrier (an XJTU-SY UER204's BPFI is 0.25 % from 2 x BSF + 2 FTF, a 6205's BPFO 1.9 % from
-    2 x BSF - 3 FTF, inside its slip window); an outer race's spall stays put, and its shaft sidebands
-    come from a rotating load, sinusoidal. Not where that harmonic is absent: a fundamental within a
-    few bins of such a sideband is common (a 1 s record's bins are 1 Hz), and the family would lose
-    every line."""
+    carrier for a load zone between +-90 and +-60 deg (an XJTU-SY UER204's BPFI is 0.25 % from
+    2 x BSF + 2 FTF, a 6205's BPFO 1.9 % from 2 x BSF - 3 FTF, inside its slip window); an outer race's
+    spall stays put, and its shaft sidebands come from a rotating load, sinusoidal. Not where that
+    harmonic is absent: a fundamental within a few bins of such a sideband is common (a 1 s record's
+    bins are 1 Hz), and the family would lose every line."""
     log_pfa = math.log(settings.pfa)
     for other in FAULT_TYPES:
         if other == fault:
