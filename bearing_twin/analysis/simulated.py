@@ -9,11 +9,12 @@ and healthy runs, on both geometries), in the (name, signal, fs, shaft_hz, geome
 sidebands in other ways than on the two geometries above.
 """
 import itertools
+import json
 import math
 
 import numpy as np
 
-from bearing_twin.model.bearing_geometry import bearing_by_designation, geometry_only
+from bearing_twin.model.bearing_geometry import bearing_by_designation, geometry_fields, geometry_only
 from bearing_twin.model.config import load_config
 from bearing_twin.model.twin import Twin
 
@@ -71,9 +72,8 @@ def rig_records(rigs=tuple(OTHER_RIGS), lengths_mm=(0.3, 1.0), noise_factors=(1.
 def _bearing_section(designation):
     if not geometry_only(designation):
         return f'bearing={designation}'
-    g = bearing_by_designation(designation)
-    return ('bearing={' + f'n_elements: {g.n_elements}, element_diameter_m: {g.element_diameter_m!r}, '
-            f'pitch_diameter_m: {g.pitch_diameter_m!r}, contact_angle_rad: {g.contact_angle_rad!r}' + '}')
+    # a JSON object is a YAML flow mapping: the override the configuration reads
+    return 'bearing=' + json.dumps(geometry_fields(bearing_by_designation(designation)))
 
 
 def _record(section, rpm, noise, loc, length, seed, duration_s, settle_s, name, *overrides):

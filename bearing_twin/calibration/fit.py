@@ -44,7 +44,8 @@ from bearing_twin.calibration.background import background_psd, fit_background, 
 from bearing_twin.calibration.path import (DAMPING_BOUNDS, KURTOSIS_EXCERPT_S, fit_path, modes_output,
                                            with_path)
 from bearing_twin.errors import UserError
-from bearing_twin.model.bearing_geometry import bearing_by_designation, geometry_only, parse_geometry
+from bearing_twin.model.bearing_geometry import (bearing_by_designation, geometry_fields, geometry_only,
+                                                 parse_geometry)
 from bearing_twin.model.faults import LOCATIONS
 from bearing_twin.model.transmission import BackgroundParams, PathParams, SensorPath
 
@@ -180,9 +181,7 @@ def bearing_spec(text):
         if not geometry_only(g.name):
             return g.name, g
         what = f'{g.name} (its geometry)'
-    entry = {'set': GEOMETRY_BASE_SET, 'n_elements': g.n_elements,
-             'element_diameter_m': g.element_diameter_m, 'pitch_diameter_m': g.pitch_diameter_m,
-             'contact_angle_rad': g.contact_angle_rad,
+    entry = {'set': GEOMETRY_BASE_SET, **geometry_fields(g),
              'description': f'{what}, contact stiffness and clearance of the {GEOMETRY_BASE_SET} set'}
     from bearing_twin.model.config import load_config
     load_config(data={'bearing': entry, 'faults': []})     # refused here, with the reason, if invalid

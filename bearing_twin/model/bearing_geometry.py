@@ -144,6 +144,13 @@ def bearing_by_designation(name: str) -> BearingGeometry:
     return BearingGeometry(**fields)
 
 
+def geometry_fields(g: BearingGeometry) -> dict:
+    """The configuration keys of a bearing's geometry alone (its rolling elements and contact angle),
+    for a `bearing:` entry whose stiffness and clearance come from another set."""
+    return {'n_elements': g.n_elements, 'element_diameter_m': g.element_diameter_m,
+            'pitch_diameter_m': g.pitch_diameter_m, 'contact_angle_rad': g.contact_angle_rad}
+
+
 def geometry_only(name: str) -> bool:
     """True for a table entry that holds a bearing's geometry without the contact stiffness and
     clearance the twin needs (bearings of other test rigs, for the analysis)."""
